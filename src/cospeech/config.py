@@ -1,0 +1,137 @@
+"""Recipe YAML loading and ``{class_path, init_args}`` instantiation.
+
+Recipes are omegaconf YAML files. A part is written the LightningCLI way::
+
+    representation:
+      class_path: expmap            # a registry alias or a dotted class path
+      init_args:
+        joints: [b_root, b_spine0]
+
+Packaged recipes live in ``cospeech/recipes/`` and are found by bare name (``tiny``,
+``genea2022_fsh``); anything else is a path to a YAML file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from importlib import resources
+from os import PathLike
+from pathlib import Path
+from typing import Any, TypeVar
+
+from omegaconf import DictConfig, ListConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from cospeech.errors import ConfigError
+from cospeech.registry import Registry
+
+T = TypeVar("T")
+
+__all__ = ["instantiate", "load_config", "recipe_names", "resolve_recipe", "to_container"]
+
+
+def recipe_names() -> list[str]:
+    """Names of the recipes packaged with cospeech."""
+    root = resources.files("cospeech") / "recipes"
+    if not root.is_dir():
+        return []
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".yaml"))
+
+
+def resolve_recipe(name_or_path: str | PathLike[str]) -> Path:
+    """Finds a recipe file: an existing path, or the name of a packaged recipe.
+
+    Raises:
+        ConfigError: If it is neither.
+    """
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    name = str(name_or_path)
+    packaged = resources.files("cospeech") / "recipes" / f"{name.removesuffix('.yaml')}.yaml"
+    if packaged.is_file():
+        return Path(str(packaged))
+    known = ", ".join(recipe_names()) or "none"
+    raise ConfigError(
+        f"recipe {name!r}: no such file, and no packaged recipe of that name ({known})"
+    )
+
+
+def load_config(
+    *sources: str | PathLike[str] | Mapping[str, Any], overrides: Sequence[str] = ()
+) -> DictConfig:
+    """Loads and merges recipes, later sources winning, then applies dotlist overrides.
+
+    Args:
+        *sources: Recipe names, YAML paths, or mappings.
+        overrides: ``key.sub=value`` strings, applied last (as on a command line).
+
+    Raises:
+        ConfigError: Naming the file when a YAML file cannot be parsed or is not a mapping.
+    """
+    configs: list[DictConfig] = []
+    for source in sources:
+        if isinstance(source, Mapping):
+            configs.append(OmegaConf.create(dict(source)))
+            continue
+        path = resolve_recipe(source)
+        try:
+            loaded = OmegaConf.load(path)
+        except (OmegaConfBaseException, ValueError, OSError) as exc:
+            raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
+        if not isinstance(loaded, DictConfig):
+            raise ConfigError(f"{path}: expected a mapping at the top level, got a list")
+        configs.append(loaded)
+    try:
+        merged = OmegaConf.merge(*configs) if configs else OmegaConf.create({})
+        if overrides:
+            merged = OmegaConf.merge(merged, OmegaConf.from_dotlist(list(overrides)))
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"cannot merge config: {exc}") from exc
+    assert isinstance(merged, DictConfig)
+    return merged
+
+
+def to_container(node: Any) -> Any:
+    """Plain Python containers (dict/list) from an omegaconf node, interpolations resolved."""
+    if isinstance(node, DictConfig | ListConfig):
+        try:
+            return OmegaConf.to_container(node, resolve=True)
+        except OmegaConfBaseException as exc:
+            raise ConfigError(f"cannot resolve config: {exc}") from exc
+    return node
+
+
+def instantiate(spec: Any, registry: Registry[T], *, field: str = "config", **extra: Any) -> T:
+    """Builds a part from ``{class_path, init_args}`` (or a bare alias string).
+
+    Args:
+        spec: A mapping with ``class_path`` and optional ``init_args``, or a string naming the
+            class (then built with no arguments).
+        registry: The registry of this kind of part; ``class_path`` resolves through it, so the
+            class is always a subclass of the registry's base.
+        field: Where ``spec`` sits in the config, for error messages (``model.attention``).
+        **extra: Keyword arguments added to ``init_args`` (for values known only at run time).
+
+    Raises:
+        ConfigError: If the spec is malformed, names an unknown class, or the class rejects its
+            arguments.
+    """
+    spec = to_container(spec)
+    if isinstance(spec, str):
+        spec = {"class_path": spec}
+    if not isinstance(spec, dict) or "class_path" not in spec:
+        raise ConfigError(f"{field}: expected a class name or a mapping with 'class_path'")
+    unknown = set(spec) - {"class_path", "init_args"}
+    if unknown:
+        raise ConfigError(
+            f"{field}: unexpected keys {sorted(unknown)}; expected 'class_path' and 'init_args'"
+        )
+    init_args = spec.get("init_args") or {}
+    if not isinstance(init_args, dict):
+        raise ConfigError(f"{field}.init_args: expected a mapping, got {type(init_args).__name__}")
+    cls = registry.get(str(spec["class_path"]))
+    try:
+        return cls(**{**init_args, **extra})
+    except TypeError as exc:
+        raise ConfigError(f"{field}: cannot build {spec['class_path']!r}: {exc}") from exc

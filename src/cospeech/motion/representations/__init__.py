@@ -1,0 +1,31 @@
+"""Motion representations: BVH channels of chosen joints <-> the ``(T, D)`` matrix a model predicts.
+
+Registered: ``expmap`` (the preset), ``expmap_pymo``, ``euler``, ``quaternion``, ``rot6d``,
+``positions``. Add one by subclassing :class:`MotionRepresentation` (or
+:class:`JointRotationRepresentation`) and decorating it with ``@REPRESENTATIONS.register(name)``.
+"""
+
+from cospeech.motion.representations.base import REPRESENTATIONS, MotionRepresentation
+from cospeech.motion.representations.positions import JointPositionRepresentation
+from cospeech.motion.representations.rotation import (
+    EulerRepresentation,
+    ExpMapRepresentation,
+    JointRotationRepresentation,
+    MatrixRotationRepresentation,
+    PymoExpMapRepresentation,
+    QuaternionRepresentation,
+    Rot6DRepresentation,
+)
+
+__all__ = [
+    "REPRESENTATIONS",
+    "EulerRepresentation",
+    "ExpMapRepresentation",
+    "JointPositionRepresentation",
+    "JointRotationRepresentation",
+    "MatrixRotationRepresentation",
+    "MotionRepresentation",
+    "PymoExpMapRepresentation",
+    "QuaternionRepresentation",
+    "Rot6DRepresentation",
+]
