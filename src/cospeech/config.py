@@ -19,6 +19,7 @@ from os import PathLike
 from pathlib import Path
 from typing import Any, TypeVar
 
+import yaml
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
@@ -77,7 +78,7 @@ def load_config(
         path = resolve_recipe(source)
         try:
             loaded = OmegaConf.load(path)
-        except (OmegaConfBaseException, ValueError, OSError) as exc:
+        except (OmegaConfBaseException, yaml.YAMLError, ValueError, OSError) as exc:
             raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
         if not isinstance(loaded, DictConfig):
             raise ConfigError(f"{path}: expected a mapping at the top level, got a list")

@@ -335,6 +335,8 @@ def _parse_frames(
         raise BVHError(
             f"'Frames: {n_frames}' but {rows.size} frame lines follow", path, frames_line
         )
+    if n_frames == 0:
+        return np.zeros((0, n_channels))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         try:
@@ -372,7 +374,8 @@ def _raise_first_bad_token(
                     path,
                     int(line_numbers[k]),
                 ) from None
-    raise BVHError("frame values could not be parsed as numbers", path, int(line_numbers[0]))
+    first = int(line_numbers[0]) if len(line_numbers) else None
+    raise BVHError("frame values could not be parsed as numbers", path, first)
 
 
 def _num(value: float) -> str:

@@ -185,10 +185,10 @@ class MotionRepresentation(ABC):
         if not np.isfinite(data).all():
             raise MotionError("values to decode contain nan or inf")
         channels = np.broadcast_to(self.fill_channels, (len(data), self.skeleton.n_channels)).copy()
-        body = data[:, : self.dim - (3 if self.root is not None else 0)]
-        self._decode(body, channels)
+        # The root block goes in first, so subclasses decoding relative to it see it.
         if self._root_columns:
             channels[:, self._root_columns] = data[:, -3:]
+        self._decode(data[:, : self.dim - len(self._root_columns)], channels)
         return Motion(self.skeleton, channels, frame_time)
 
     @abstractmethod
@@ -197,7 +197,10 @@ class MotionRepresentation(ABC):
 
     @abstractmethod
     def _decode(self, values: NDArray[np.float64], channels: NDArray[np.float64]) -> None:
-        """Writes the modelled joints' channels into ``channels`` ``(T, C)`` (pre-filled)."""
+        """Writes the modelled joints' channels into ``channels`` ``(T, C)``.
+
+        ``channels`` arrives holding the fill pose and the decoded root translation.
+        """
 
     def __repr__(self) -> str:
         joints = "all" if self.joints is None else f"{len(self.joints)} joints"

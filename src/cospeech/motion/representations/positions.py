@@ -28,9 +28,12 @@ class JointPositionRepresentation(MotionRepresentation):
     :meth:`decode` solves each modelled joint's rotation from where its nearest modelled
     descendants must be: with two or more of them (e.g. the chest and its neck and shoulders) the
     best rigid rotation (Kabsch), with one the smallest rotation that points the bone at it (the
-    twist about the bone is not observable in positions and stays at the fill pose). Bone lengths
-    come from the fitted skeleton, so ``encode(decode(encode(m)))`` equals ``encode(m)`` for
-    motions of that skeleton whose unmodelled joints are at the fill pose.
+    twist about the bone is not observable in positions and stays at the fill pose). The topmost
+    modelled joints are placed through their own position channels where they have them. Bone
+    lengths come from the fitted skeleton, so ``encode(decode(encode(m)))`` equals ``encode(m)``
+    for motions of that skeleton whose unmodelled joints are at the fill pose (an unmodelled
+    joint inside a modelled chain, such as a foot twist joint, moves its descendants in ``m``
+    but stays at the fill pose in the decoded motion).
     """
 
     def joint_channel_names(self, joint: str) -> list[str]:  # noqa: D102
@@ -39,12 +42,15 @@ class JointPositionRepresentation(MotionRepresentation):
     def _check_joints(self, skeleton: Skeleton, joints: list[int]) -> None:
         selected = set(joints)
         self._targets: dict[int, list[int]] = {j: [] for j in joints}
+        self._tops: set[int] = set()
         for j in joints:
             p = int(skeleton.parents[j])
             while p >= 0 and p not in selected:
                 p = int(skeleton.parents[p])
             if p >= 0:
                 self._targets[p].append(j)
+            else:
+                self._tops.add(j)
         for j, descendants in self._targets.items():
             if descendants and len(skeleton.rotation_order(j)) != 3:
                 raise MotionError(
@@ -62,25 +68,26 @@ class JointPositionRepresentation(MotionRepresentation):
             zip(self._joint_index, np.moveaxis(values.reshape(n, -1, 3), 1, 0), strict=True)
         )
         fill = Motion(sk, self.fill_channels[None])
-        fill_rot, fill_trans = local_rotations(fill)[0], local_translations(fill)[0]
         fill_pos, fill_grot = (
-            a[0] for a in forward_kinematics(sk.parents, fill_rot[None], fill_trans[None])
+            a[0]
+            for a in forward_kinematics(sk.parents, local_rotations(fill), local_translations(fill))
         )
+        # Unmodelled joints keep what ``channels`` holds: the fill pose, and the root block.
+        current = Motion(sk, channels)
+        cur_rot, cur_trans = local_rotations(current), local_translations(current)
         g_rot: list[Array] = []
         g_pos: list[Array] = []
+        eye, origin = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
         for j, p in enumerate(sk.parents.tolist()):
-            if p < 0:
-                parent_rot = np.broadcast_to(np.eye(3), (n, 3, 3))
-                cols = sk.position_columns(j)
-                if j in target and cols is not None:
-                    channels[:, cols] = target[j]
-                    pos = target[j]
-                else:
-                    pos = np.broadcast_to(fill_trans[j], (n, 3))
+            parent_rot, parent_pos = (eye, origin) if p < 0 else (g_rot[p], g_pos[p])
+            cols = sk.position_columns(j)
+            if j in self._tops and cols is not None:
+                # The topmost modelled joints are placed by their own translation channels.
+                pos = target[j]
+                channels[:, cols] = np.einsum("nba,nb->na", parent_rot, pos - parent_pos)
             else:
-                parent_rot = g_rot[p]
-                pos = g_pos[p] + parent_rot @ fill_trans[j]
-            rot = parent_rot @ fill_rot[j]
+                pos = parent_pos + np.einsum("nab,nb->na", parent_rot, cur_trans[:, j])
+            rot = parent_rot @ cur_rot[:, j]
             descendants = self._targets.get(j, [])
             if descendants:
                 # Where the descendants sit in this joint's own frame, from the fill pose.
