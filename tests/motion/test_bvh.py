@@ -296,3 +296,56 @@ def test_mutated_files_raise_only_bvh_error(data):
         )
     with contextlib.suppress(BVHError):
         parse_bvh(text)
+
+
+# ------------------------------------------------------------------------------------------
+# the fast decimal parser must give exactly what Python's float() gives
+NUMBER_TEXT = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False, width=64).map(repr),
+    st.tuples(st.floats(-1e6, 1e6), st.integers(0, 19)).map(lambda p: f"{p[0]:.{p[1]}f}"),
+    st.tuples(st.floats(-1e6, 1e6), st.integers(0, 12)).map(lambda p: f"{p[0]:+.{p[1]}e}"),
+    st.from_regex(r"[+-]?0{0,6}[0-9]{1,19}(\.[0-9]{0,22})?", fullmatch=True),
+    st.from_regex(r"[+-]?[0-9]{0,3}\.[0-9]{1,25}", fullmatch=True),
+    st.sampled_from(
+        [
+            "-0",
+            "-0.000000",
+            "+0.0",
+            "9007199254740993",
+            "9223372036854775807",
+            "9223372036854775808.5",
+        ]
+    ),
+)
+
+
+def _one_joint(n_channels: int) -> str:
+    names = ["Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"]
+    return "HIERARCHY\nROOT a\n{\n\tOFFSET 0 0 0\n\tCHANNELS %d %s\n}\n" % (
+        n_channels,
+        " ".join(names[:n_channels]),
+    )
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.lists(st.lists(NUMBER_TEXT, min_size=6, max_size=6), min_size=1, max_size=30))
+def test_frame_values_equal_python_float_bit_for_bit(rows):
+    text = _one_joint(6) + f"MOTION\nFrames: {len(rows)}\nFrame Time: 0.1\n"
+    text += "\n".join(" ".join(r) for r in rows) + "\n"
+    got = parse_bvh(text).channels
+    expected = np.array([[float(v) for v in r] for r in rows])
+    assert np.array_equal(got, expected)
+    assert np.array_equal(np.signbit(got), np.signbit(expected))
+
+
+def test_long_decimals_round_correctly_on_ties():
+    # 2**53 + 1 lies exactly half way between two doubles; 2**63 saturates int64.
+    values = [
+        "9007199254740993",
+        "9007199254740995",
+        "0.30000000000000004",
+        "9223372036854775808",
+        "-9223372036854775809",
+    ]
+    m = parse_bvh(_one_joint(5) + "MOTION\nFrames: 1\nFrame Time: 0.1\n" + " ".join(values) + "\n")
+    assert m.channels[0].tolist() == [float(v) for v in values]

@@ -20,6 +20,7 @@ import warnings
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
+from typing import Any, NoReturn
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,12 +31,9 @@ from cospeech.motion.skeleton import CHANNEL_NAMES, Motion, Skeleton
 __all__ = ["format_bvh", "parse_bvh", "read_bvh", "write_bvh"]
 
 _CANONICAL = {c.lower(): c for c in CHANNEL_NAMES}
-_MOTION_LINE = re.compile(r"^[ \t]*MOTION[ \t]*\r?$", re.MULTILINE | re.IGNORECASE)
-_FRAMES = re.compile(r"[ \t]*Frames[ \t]*:[ \t]*(\S*)[ \t]*\r?$", re.IGNORECASE)
-_FRAME_TIME = re.compile(r"[ \t]*Frame[ \t]+Time[ \t]*:[ \t]*(\S*)[ \t]*\r?$", re.IGNORECASE)
-# Exactly the bytes numpy's text parser treats as separators.
-_WHITESPACE = np.zeros(256, dtype=bool)
-_WHITESPACE[[9, 10, 11, 12, 13, 32]] = True
+_MOTION_LINE = re.compile(rb"^[ \t]*MOTION[ \t]*\r?$", re.MULTILINE | re.IGNORECASE)
+_FRAMES = re.compile(rb"[ \t]*Frames[ \t]*:[ \t]*(\S*)[ \t]*\r?$", re.IGNORECASE)
+_FRAME_TIME = re.compile(rb"[ \t]*Frame[ \t]+Time[ \t]*:[ \t]*(\S*)[ \t]*\r?$", re.IGNORECASE)
 _SPLIT = re.compile(r"[ \t\n\v\f\r]+")
 
 
@@ -60,21 +58,21 @@ def read_bvh(path: str | PathLike[str]) -> Motion:
 
 def parse_bvh(text: str | bytes, path: str | PathLike[str] | None = None) -> Motion:
     """Parses BVH text (see :func:`read_bvh`); ``path`` is only used in error messages."""
-    if isinstance(text, bytes):
-        raw = text
-        try:
-            text = raw.decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            line = raw.count(b"\n", 0, exc.start) + 1
-            raise BVHError(f"not UTF-8 text (byte 0x{raw[exc.start]:02x})", path, line) from None
-    text = text.removeprefix("\ufeff")
-    found = _MOTION_LINE.search(text)
-    header = text if found is None else text[: found.start()]
+    # Work on bytes: the frame block then goes to numpy without a decode/encode round trip.
+    raw = text.encode("utf-8") if isinstance(text, str) else text
+    raw = raw.removeprefix(b"\xef\xbb\xbf")
+    found = _MOTION_LINE.search(raw)
+    head = raw if found is None else raw[: found.start()]
+    try:
+        header = head.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = head.count(b"\n", 0, exc.start) + 1
+        raise BVHError(f"not UTF-8 text (byte 0x{head[exc.start]:02x})", path, line) from None
     skeleton = _HierarchyParser(path).parse(header)
     if found is None:
         return Motion(skeleton, np.zeros((0, skeleton.n_channels)))
     motion_line = header.count("\n") + 1
-    return _parse_motion(text, found.end(), motion_line, skeleton, path)
+    return _parse_motion(raw, found.end(), motion_line, skeleton, path)
 
 
 @dataclass
@@ -248,22 +246,25 @@ class _HierarchyParser:
 
 
 def _parse_motion(
-    text: str, start: int, motion_line: int, skeleton: Skeleton, path: str | PathLike[str] | None
+    raw: bytes, start: int, motion_line: int, skeleton: Skeleton, path: str | PathLike[str] | None
 ) -> Motion:
     # Walk the few lines after MOTION by hand; the frame block is handled in bulk.
     pos, line = start, motion_line
 
-    def next_line() -> tuple[str, int] | None:
+    def next_line() -> tuple[bytes, int] | None:
         nonlocal pos, line
-        while pos < len(text):
-            end = text.find("\n", pos + 1)
-            end = len(text) if end < 0 else end
-            chunk = text[pos:end].strip("\n")
+        while pos < len(raw):
+            end = raw.find(b"\n", pos + 1)
+            end = len(raw) if end < 0 else end
+            chunk = raw[pos:end].strip(b"\n")
             pos = end
             line += 1
             if chunk.strip():
                 return chunk, line
         return None
+
+    def shown(value: bytes) -> str:
+        return value.decode("utf-8", errors="replace")
 
     got = next_line()
     frames_match = _FRAMES.fullmatch(got[0]) if got else None
@@ -272,7 +273,9 @@ def _parse_motion(
     frames_line = got[1]
     if not frames_match.group(1).isdigit():
         raise BVHError(
-            f"frame count must be a whole number, got {frames_match.group(1)!r}", path, frames_line
+            f"frame count must be a whole number, got {shown(frames_match.group(1))!r}",
+            path,
+            frames_line,
         )
     n_frames = int(frames_match.group(1))
     got = next_line()
@@ -287,37 +290,39 @@ def _parse_motion(
         frame_time = float("nan")
     if not (np.isfinite(frame_time) and frame_time > 0):
         raise BVHError(
-            f"frame time must be a positive number of seconds, got {time_match.group(1)!r}",
+            f"frame time must be a positive number of seconds, got {shown(time_match.group(1))!r}",
             path,
             got[1],
         )
-    values = _parse_frames(text[pos:], line, n_frames, frames_line, skeleton.n_channels, path)
+    values = _parse_frames(raw, pos, line, n_frames, frames_line, skeleton.n_channels, path)
     return Motion(skeleton, values, frame_time)
 
 
 def _parse_frames(
-    data: str,
+    raw: bytes,
+    start: int,
     line_before: int,
     n_frames: int,
     frames_line: int,
     n_channels: int,
     path: str | PathLike[str] | None,
 ) -> NDArray[np.float64]:
-    """Parses the frame block; ``line_before`` is the line number just before ``data`` starts."""
+    """Parses the frame block ``raw[start:]``; ``line_before`` is the line number it starts on."""
     if n_channels == 0:
-        if data.strip():
+        if raw[start:].strip():
             raise BVHError(
                 "frame values given but the hierarchy has no channels", path, line_before + 1
             )
         return np.zeros((n_frames, 0))
-    buf = np.frombuffer(data.encode("utf-8"), dtype=np.uint8)
-    # Values per line, from token starts (a non-space byte after a space), all in numpy.
-    space = _WHITESPACE[buf]
-    starts = ~space
-    starts[1:] &= space[:-1]
+    buf = np.frombuffer(raw, dtype=np.uint8, offset=start)
+    # Values per line, from value starts (a non-space byte after a space), all in numpy.
+    space = (buf == 32) | ((buf >= 9) & (buf <= 13))  # comparisons beat a lookup table here
+    is_start, is_end = ~space, ~space
+    is_start[1:] &= space[:-1]
+    is_end[:-1] &= space[1:]
+    starts, ends = np.flatnonzero(is_start), np.flatnonzero(is_end)
     newlines = np.flatnonzero(buf == 10)
-    line_of_token = np.searchsorted(newlines, np.flatnonzero(starts))
-    counts = np.bincount(line_of_token, minlength=len(newlines) + 1)
+    counts = np.diff(np.searchsorted(starts, newlines), prepend=0, append=len(starts))
     rows = np.flatnonzero(counts)
     # data starts with the newline that ends the Frame Time line, so data line k is file line
     # line_before + k.
@@ -337,14 +342,11 @@ def _parse_frames(
         )
     if n_frames == 0:
         return np.zeros((0, n_channels))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        try:
-            values = np.fromstring(data, dtype=np.float64, sep=" ")
-        except (ValueError, DeprecationWarning):
-            values = np.zeros(0)
-    if values.size != n_frames * n_channels:
-        _raise_first_bad_token(data, rows, line_numbers, path)
+    values = _parse_decimals(buf, space, is_start, starts, ends)
+    if values is None:
+        values = _fromstring(raw[start:], np.float64)
+    if values is None or values.size != n_frames * n_channels:
+        _raise_first_bad_token(raw[start:], rows, line_numbers, path)
     values = values.reshape(n_frames, n_channels)
     finite = np.isfinite(values).all(axis=1)
     if not finite.all():
@@ -355,14 +357,149 @@ def _parse_frames(
     return values
 
 
+def _fromstring(text: str | bytes, dtype: type) -> NDArray[Any] | None:
+    """Parses with numpy's C text parser; None when it meets something that is not a number."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            return np.fromstring(text, dtype=dtype, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+
+
+_POW10 = 10.0 ** np.arange(23)
+_POW10_LONG = np.array([10**k for k in range(23)], dtype=np.longdouble)
+# Where long double has a 64-bit mantissa (x86-64 Linux), 16-18 digit decimals can be rounded
+# exactly through it; elsewhere such files take numpy's (slower) float parser.
+_LONG_DOUBLE_EXACT = np.finfo(np.longdouble).nmant >= 63
+
+
+def _parse_decimals(
+    buf: NDArray[np.uint8],
+    space: NDArray[np.bool_],
+    is_start: NDArray[np.bool_],
+    starts: NDArray[np.intp],
+    ends: NDArray[np.intp],
+) -> NDArray[np.float64] | None:
+    """Fast exact parse of decimal values (``-12.345678``), or None to use the general parser.
+
+    numpy parses integers about 7x faster than floats, so the decimal points are dropped, the
+    digits parsed as int64 and each value divided by its power of ten. While the integer is below
+    2**53 that division of two exact numbers is correctly rounded, hence bit-identical to parsing
+    the text; larger ones (16-18 digits) are divided in 64-bit-mantissa long double and the rare
+    results that land exactly on a tie between two doubles are parsed one by one. The few values
+    this cannot take (scientific notation, more than 18 digits, nan, garbage) are parsed apart.
+
+    Args:
+        buf: The frame block's bytes.
+        space: Whether each byte is a separator.
+        is_start: Whether each byte begins a value.
+        starts: Index of the first byte of every value.
+        ends: Index of the last byte of every value.
+    """
+    n = len(starts)
+
+    def token_of(positions: NDArray[np.intp]) -> NDArray[np.intp]:
+        return np.searchsorted(starts, positions, side="right") - 1
+
+    first = buf[starts]
+    signed = (first == 45) | (first == 43)
+    is_dot = buf == 46
+    is_sign = (buf == 45) | (buf == 43)
+    dots = np.flatnonzero(is_dot)
+    if dots.size == n and np.all(dots >= starts) and np.all(dots <= ends):
+        # The usual case, one point per value: no search needed.
+        has_dot = np.ones(n, dtype=bool)
+        decimals = ends - dots
+        odd = np.zeros(n, dtype=bool)
+    else:
+        dot_token = token_of(dots)
+        has_dot = np.zeros(n, dtype=bool)
+        has_dot[dot_token] = True
+        decimals = np.zeros(n, dtype=np.intp)
+        decimals[dot_token] = ends[dot_token] - dots
+        odd = np.zeros(n, dtype=bool)
+        odd[dot_token[1:][np.diff(dot_token) == 0]] = True  # two points
+    digits = ends - starts + 1 - signed - has_dot
+    odd |= (digits < 1) | (decimals >= len(_POW10))
+    is_other = ~(space | is_dot | is_sign | ((buf >= 48) & (buf <= 57)))
+    odd[token_of(np.flatnonzero(is_other))] = True
+    inner_signs = np.flatnonzero(is_sign & ~is_start)
+    odd[token_of(inner_signs)] = True  # a sign inside a value, as in 1e-5
+    odd_tokens = np.flatnonzero(odd)
+    if odd_tokens.size > n // 20:
+        return None  # mostly exponents (or garbage): numpy's float parser is the fast way
+    work = buf
+    odd_values = None
+    if odd_tokens.size:
+        texts = [buf[starts[k] : ends[k] + 1].tobytes() for k in odd_tokens.tolist()]
+        odd_values = _fromstring(b" ".join(texts), np.float64)
+        if odd_values is None or odd_values.size != odd_tokens.size:
+            return None
+        # Stand a single 0 in place of each odd value for the integer pass.
+        length = ends[odd_tokens] - starts[odd_tokens]
+        offset = np.repeat(starts[odd_tokens] + 1 - (np.cumsum(length) - length), length)
+        work = buf.copy()
+        work[offset + np.arange(length.sum())] = 32
+        work[starts[odd_tokens]] = 48
+        decimals[odd_tokens] = 0
+    ints = _fromstring(work[~is_dot].tobytes(), np.int64)
+    if ints is None or ints.size != n:
+        return None
+    if decimals.min() == decimals.max():  # a fixed format, as most writers use
+        values = ints / _POW10[decimals[0]]
+    else:
+        values = ints / _POW10[decimals]
+    wide = np.flatnonzero((ints >= 2**53) | (ints <= -(2**53)))
+    if wide.size:
+        if not _LONG_DOUBLE_EXACT and wide.size > n // 20:
+            return None
+        values[wide] = _divide_exactly(ints[wide], decimals[wide], buf, starts[wide], ends[wide])
+    values[(ints == 0) & (first == 45)] = -0.0  # the integer pass lost the sign of -0.000
+    if odd_values is not None:
+        values[odd_tokens] = odd_values
+    return np.asarray(values, dtype=np.float64)
+
+
+def _divide_exactly(
+    ints: NDArray[np.int64],
+    decimals: NDArray[np.int64],
+    buf: NDArray[np.uint8],
+    starts: NDArray[np.intp],
+    ends: NDArray[np.intp],
+) -> NDArray[np.float64]:
+    """``ints / 10**decimals`` correctly rounded, for integers of 2**53 and more.
+
+    numpy saturates integers beyond int64 at its limits; those values are parsed one by one.
+    """
+
+    def one_by_one(which: NDArray[np.intp]) -> list[float]:
+        return [float(buf[starts[k] : ends[k] + 1].tobytes()) for k in which.tolist()]
+
+    if not _LONG_DOUBLE_EXACT:
+        return np.array(one_by_one(np.arange(len(ints))), dtype=np.float64)
+    wide = ints.astype(np.longdouble) / _POW10_LONG[decimals]
+    values = wide.astype(np.float64)
+    # One rounding to 64 bits, then one to 53: only a result exactly half way between two
+    # doubles can round differently from the decimal itself.
+    toward = np.nextafter(values, np.where(wide > values, np.inf, -np.inf))
+    midpoint = (values.astype(np.longdouble) + toward.astype(np.longdouble)) * 0.5
+    limit = np.iinfo(np.int64)
+    redo = np.flatnonzero(
+        ((wide != values) & (wide == midpoint)) | (ints == limit.max) | (ints == limit.min)
+    )
+    values[redo] = one_by_one(redo)
+    return values
+
+
 def _raise_first_bad_token(
-    data: str,
+    data: bytes,
     rows: NDArray[np.int64],
     line_numbers: NDArray[np.int64],
     path: str | PathLike[str] | None,
-) -> None:
+) -> NoReturn:
     """Slow path, only on error: find and report the first value that is not a number."""
-    lines = data.split("\n")
+    lines = data.decode("utf-8", errors="replace").split("\n")
     for k, row in enumerate(rows):
         for col, token in enumerate(_SPLIT.split(lines[row].strip(" \t\n\v\f\r"))):
             try:
