@@ -1,7 +1,9 @@
 """BVH read/write speed: cospeech against a straightforward per-line, per-joint Python parser.
 
-A 60-s, 30-fps clip of the 83-joint GENEA-like skeleton, 6 channels on every joint, written at
-full float precision (about 14 MB), as the GENEA 2022 exports are laid out.
+A 60-s, 30-fps clip of the 83-joint GENEA-like skeleton, 6 channels on every joint (the GENEA
+2022 layout), every value jittered so that none prints short, written three ways: at float32's
+full precision (about 14 MB), at float64's (shortest round-trip text, about 18 MB) and with 6
+decimals as pymo writes the GENEA data (about 9 MB).
 
     python benchmarks/bench_bvh.py [--seconds 60] [--repeat 3]
 """
@@ -16,11 +18,18 @@ from pathlib import Path
 
 import numpy as np
 
-from cospeech.motion import format_bvh, genea_skeleton, read_bvh, smooth_random_motion, write_bvh
+from cospeech.motion import (
+    Motion,
+    format_bvh,
+    genea_skeleton,
+    read_bvh,
+    smooth_random_motion,
+    write_bvh,
+)
 
 
 def baseline_read(path: Path) -> tuple[list[str], np.ndarray]:
-    """What most gesture repositories do: walk the hierarchy, then per line, per joint, per value."""
+    """The straightforward way: walk the hierarchy, then per line, per joint, per value."""
     joints: list[tuple[str, list[str]]] = []
     frames: dict[str, list[list[float]]] = {}
     with open(path) as f:
@@ -45,7 +54,8 @@ def baseline_read(path: Path) -> tuple[list[str], np.ndarray]:
                 row.append(float(values[k]))
                 k += 1
             frames[name].append(row)
-    return [n for n, _ in joints], np.concatenate([np.asarray(frames[n]) for n, _ in joints], axis=1)
+    values = np.concatenate([np.asarray(frames[n]) for n, _ in joints], axis=1)
+    return [n for n, _ in joints], values
 
 
 def baseline_write(names_channels: list[tuple[str, int]], values: np.ndarray) -> str:
@@ -71,9 +81,21 @@ def best_of(repeat: int, fn) -> float:
     return min(times)
 
 
-def bench_file(motion, precision: int | None, repeat: int, tmp: Path) -> dict[str, float]:
-    path = tmp / f"clip_{precision}.bvh"
-    write_bvh(motion, path, precision=precision)
+def write_file(motion: Motion, precision: int | str | None, path: Path) -> None:
+    """``precision``: decimals, None for float64's shortest repr, or a %-format such as "%.9g"."""
+    if isinstance(precision, str):
+        text = format_bvh(motion)
+        header = text[: text.index("Frame Time:")]
+        header += text[len(header) :].split("\n", 1)[0] + "\n"
+        fmt = " ".join([precision] * motion.channels.shape[1])
+        path.write_text(header + "\n".join(fmt % tuple(r) for r in motion.channels.tolist()) + "\n")
+    else:
+        write_bvh(motion, path, precision=precision)
+
+
+def bench_file(motion, precision: int | str | None, repeat: int, tmp: Path) -> dict[str, float]:
+    path = tmp / "clip.bvh"
+    write_file(motion, precision, path)
     read = best_of(repeat, lambda: read_bvh(path))
     base_read = best_of(repeat, lambda: baseline_read(path))
     names, values = baseline_read(path)
@@ -93,21 +115,33 @@ def main() -> None:
     motion.channels += np.random.default_rng(0).normal(scale=1e-3, size=motion.channels.shape)
     print(f"{platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}")
     print(f"clip: {motion.n_frames} frames x {motion.skeleton.n_channels} channels")
-    print(f"{'':40}{'MB':>6}{'seconds':>10}{'vs baseline':>13}")
+    print(f"{'':44}{'MB':>6}{'seconds':>10}{'vs baseline':>13}")
+
+    def row(label: str, seconds: float, baseline: float, mb: float | None = None) -> None:
+        size = "" if mb is None else f"{mb:.1f}"
+        print(f"{label:44}{size:>6}{seconds:10.3f}{baseline / seconds:12.1f}x")
+
+    files = (
+        ("%.9g", "float32 precision (9 digits)"),
+        (None, "float64 precision (17 digits)"),
+        (6, "6 decimals (pymo / GENEA export)"),
+    )
     with tempfile.TemporaryDirectory() as tmp:
-        for precision, label in ((None, "full precision (shortest repr)"), (6, "6 decimals (GENEA export)")):
+        for precision, label in files:
             r = bench_file(motion, precision, args.repeat, Path(tmp))
-            print(f"{'read  cospeech, ' + label:40}{r['MB']:6.1f}{r['read']:10.3f}{r['baseline'] / r['read']:12.1f}x")
-            print(f"{'read  baseline, ' + label:40}{r['MB']:6.1f}{r['baseline']:10.3f}{1:12.1f}x")
+            row(f"read  cospeech, {label}", r["read"], r["baseline"], r["MB"])
+            row(f"read  baseline, {label}", r["baseline"], r["baseline"], r["MB"])
         out = Path(tmp) / "out.bvh"
         write6 = best_of(args.repeat, lambda: write_bvh(motion, out))
         write_exact = best_of(args.repeat, lambda: write_bvh(motion, out, precision=None))
-        layout = [(n, len(c)) for n, c in zip(motion.skeleton.names, motion.skeleton.channels, strict=True)]
+        sk = motion.skeleton
+        layout = [(n, len(c)) for n, c in zip(sk.names, sk.channels, strict=True)]
         base_write = best_of(args.repeat, lambda: baseline_write(layout, motion.channels))
-        assert format_bvh(motion).endswith(baseline_write(layout, motion.channels)[-200:] + "\n")
-    print(f"{'write cospeech, 6 decimals':40}{'':6}{write6:10.3f}{base_write / write6:12.1f}x")
-    print(f"{'write cospeech, full precision':40}{'':6}{write_exact:10.3f}{base_write / write_exact:12.1f}x")
-    print(f"{'write baseline, 6 decimals':40}{'':6}{base_write:10.3f}{1:12.1f}x")
+        tail = baseline_write(layout, motion.channels)[-200:]
+        assert format_bvh(motion).endswith(tail + "\n"), "writers disagree"
+    row("write cospeech, 6 decimals", write6, base_write)
+    row("write cospeech, full precision", write_exact, base_write)
+    row("write baseline, 6 decimals", base_write, base_write)
 
 
 if __name__ == "__main__":

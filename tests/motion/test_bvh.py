@@ -321,10 +321,8 @@ NUMBER_TEXT = st.one_of(
 
 def _one_joint(n_channels: int) -> str:
     names = ["Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"]
-    return "HIERARCHY\nROOT a\n{\n\tOFFSET 0 0 0\n\tCHANNELS %d %s\n}\n" % (
-        n_channels,
-        " ".join(names[:n_channels]),
-    )
+    channels = " ".join(names[:n_channels])
+    return f"HIERARCHY\nROOT a\n{{\n\tOFFSET 0 0 0\n\tCHANNELS {n_channels} {channels}\n}}\n"
 
 
 @settings(max_examples=400, deadline=None)

@@ -3,7 +3,8 @@
 Written here rather than taken from a library: the BVH readers on PyPI (pymo, bvh, bvhio) build
 one Python object per joint per frame or a pandas frame per file, which is 10-100x slower than
 parsing the frame block as one numeric buffer, and none reports errors by line. The hierarchy is
-parsed line by line (it is small); the frame block is checked and parsed with vectorised numpy.
+parsed line by line (it is small); the frame block is checked and parsed with vectorised numpy
+(:mod:`cospeech.motion.numbers`).
 
 Accepted: any hierarchy (several ROOTs too), any channel subset and order per joint, ``End Site``
 in any capitalisation, CRLF line endings, tabs or spaces, blank lines, scientific notation,
@@ -16,16 +17,16 @@ from __future__ import annotations
 import os
 import re
 import tempfile
-import warnings
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import NoReturn
 
 import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.errors import BVHError, MotionError
+from cospeech.motion.numbers import fromstring, parse_numbers, token_bounds
 from cospeech.motion.skeleton import CHANNEL_NAMES, Motion, Skeleton
 
 __all__ = ["format_bvh", "parse_bvh", "read_bvh", "write_bvh"]
@@ -315,12 +316,8 @@ def _parse_frames(
             )
         return np.zeros((n_frames, 0))
     buf = np.frombuffer(raw, dtype=np.uint8, offset=start)
-    # Values per line, from value starts (a non-space byte after a space), all in numpy.
-    space = (buf == 32) | ((buf >= 9) & (buf <= 13))  # comparisons beat a lookup table here
-    is_start, is_end = ~space, ~space
-    is_start[1:] &= space[:-1]
-    is_end[:-1] &= space[1:]
-    starts, ends = np.flatnonzero(is_start), np.flatnonzero(is_end)
+    # Values per line, from where each value starts, all in numpy.
+    space, starts, ends = token_bounds(buf)
     newlines = np.flatnonzero(buf == 10)
     counts = np.diff(np.searchsorted(starts, newlines), prepend=0, append=len(starts))
     rows = np.flatnonzero(counts)
@@ -342,9 +339,9 @@ def _parse_frames(
         )
     if n_frames == 0:
         return np.zeros((0, n_channels))
-    values = _parse_decimals(buf, space, is_start, starts, ends)
+    values = parse_numbers(buf, space, starts, ends)
     if values is None:
-        values = _fromstring(raw[start:], np.float64)
+        values = fromstring(raw[start:], np.float64)
     if values is None or values.size != n_frames * n_channels:
         _raise_first_bad_token(raw[start:], rows, line_numbers, path)
     values = values.reshape(n_frames, n_channels)
@@ -354,141 +351,6 @@ def _parse_frames(
         raise BVHError(
             f"frame {k + 1} has a non-finite value (nan or inf)", path, int(line_numbers[k])
         )
-    return values
-
-
-def _fromstring(text: str | bytes, dtype: type) -> NDArray[Any] | None:
-    """Parses with numpy's C text parser; None when it meets something that is not a number."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        try:
-            return np.fromstring(text, dtype=dtype, sep=" ")
-        except (ValueError, DeprecationWarning):
-            return None
-
-
-_POW10 = 10.0 ** np.arange(23)
-_POW10_LONG = np.array([10**k for k in range(23)], dtype=np.longdouble)
-# Where long double has a 64-bit mantissa (x86-64 Linux), 16-18 digit decimals can be rounded
-# exactly through it; elsewhere such files take numpy's (slower) float parser.
-_LONG_DOUBLE_EXACT = np.finfo(np.longdouble).nmant >= 63
-
-
-def _parse_decimals(
-    buf: NDArray[np.uint8],
-    space: NDArray[np.bool_],
-    is_start: NDArray[np.bool_],
-    starts: NDArray[np.intp],
-    ends: NDArray[np.intp],
-) -> NDArray[np.float64] | None:
-    """Fast exact parse of decimal values (``-12.345678``), or None to use the general parser.
-
-    numpy parses integers about 7x faster than floats, so the decimal points are dropped, the
-    digits parsed as int64 and each value divided by its power of ten. While the integer is below
-    2**53 that division of two exact numbers is correctly rounded, hence bit-identical to parsing
-    the text; larger ones (16-18 digits) are divided in 64-bit-mantissa long double and the rare
-    results that land exactly on a tie between two doubles are parsed one by one. The few values
-    this cannot take (scientific notation, more than 18 digits, nan, garbage) are parsed apart.
-
-    Args:
-        buf: The frame block's bytes.
-        space: Whether each byte is a separator.
-        is_start: Whether each byte begins a value.
-        starts: Index of the first byte of every value.
-        ends: Index of the last byte of every value.
-    """
-    n = len(starts)
-
-    def token_of(positions: NDArray[np.intp]) -> NDArray[np.intp]:
-        return np.searchsorted(starts, positions, side="right") - 1
-
-    first = buf[starts]
-    signed = (first == 45) | (first == 43)
-    is_dot = buf == 46
-    is_sign = (buf == 45) | (buf == 43)
-    dots = np.flatnonzero(is_dot)
-    if dots.size == n and np.all(dots >= starts) and np.all(dots <= ends):
-        # The usual case, one point per value: no search needed.
-        has_dot = np.ones(n, dtype=bool)
-        decimals = ends - dots
-        odd = np.zeros(n, dtype=bool)
-    else:
-        dot_token = token_of(dots)
-        has_dot = np.zeros(n, dtype=bool)
-        has_dot[dot_token] = True
-        decimals = np.zeros(n, dtype=np.intp)
-        decimals[dot_token] = ends[dot_token] - dots
-        odd = np.zeros(n, dtype=bool)
-        odd[dot_token[1:][np.diff(dot_token) == 0]] = True  # two points
-    digits = ends - starts + 1 - signed - has_dot
-    odd |= (digits < 1) | (decimals >= len(_POW10))
-    is_other = ~(space | is_dot | is_sign | ((buf >= 48) & (buf <= 57)))
-    odd[token_of(np.flatnonzero(is_other))] = True
-    inner_signs = np.flatnonzero(is_sign & ~is_start)
-    odd[token_of(inner_signs)] = True  # a sign inside a value, as in 1e-5
-    odd_tokens = np.flatnonzero(odd)
-    if odd_tokens.size > n // 20:
-        return None  # mostly exponents (or garbage): numpy's float parser is the fast way
-    work = buf
-    odd_values = None
-    if odd_tokens.size:
-        texts = [buf[starts[k] : ends[k] + 1].tobytes() for k in odd_tokens.tolist()]
-        odd_values = _fromstring(b" ".join(texts), np.float64)
-        if odd_values is None or odd_values.size != odd_tokens.size:
-            return None
-        # Stand a single 0 in place of each odd value for the integer pass.
-        length = ends[odd_tokens] - starts[odd_tokens]
-        offset = np.repeat(starts[odd_tokens] + 1 - (np.cumsum(length) - length), length)
-        work = buf.copy()
-        work[offset + np.arange(length.sum())] = 32
-        work[starts[odd_tokens]] = 48
-        decimals[odd_tokens] = 0
-    ints = _fromstring(work[~is_dot].tobytes(), np.int64)
-    if ints is None or ints.size != n:
-        return None
-    if decimals.min() == decimals.max():  # a fixed format, as most writers use
-        values = ints / _POW10[decimals[0]]
-    else:
-        values = ints / _POW10[decimals]
-    wide = np.flatnonzero((ints >= 2**53) | (ints <= -(2**53)))
-    if wide.size:
-        if not _LONG_DOUBLE_EXACT and wide.size > n // 20:
-            return None
-        values[wide] = _divide_exactly(ints[wide], decimals[wide], buf, starts[wide], ends[wide])
-    values[(ints == 0) & (first == 45)] = -0.0  # the integer pass lost the sign of -0.000
-    if odd_values is not None:
-        values[odd_tokens] = odd_values
-    return np.asarray(values, dtype=np.float64)
-
-
-def _divide_exactly(
-    ints: NDArray[np.int64],
-    decimals: NDArray[np.int64],
-    buf: NDArray[np.uint8],
-    starts: NDArray[np.intp],
-    ends: NDArray[np.intp],
-) -> NDArray[np.float64]:
-    """``ints / 10**decimals`` correctly rounded, for integers of 2**53 and more.
-
-    numpy saturates integers beyond int64 at its limits; those values are parsed one by one.
-    """
-
-    def one_by_one(which: NDArray[np.intp]) -> list[float]:
-        return [float(buf[starts[k] : ends[k] + 1].tobytes()) for k in which.tolist()]
-
-    if not _LONG_DOUBLE_EXACT:
-        return np.array(one_by_one(np.arange(len(ints))), dtype=np.float64)
-    wide = ints.astype(np.longdouble) / _POW10_LONG[decimals]
-    values = wide.astype(np.float64)
-    # One rounding to 64 bits, then one to 53: only a result exactly half way between two
-    # doubles can round differently from the decimal itself.
-    toward = np.nextafter(values, np.where(wide > values, np.inf, -np.inf))
-    midpoint = (values.astype(np.longdouble) + toward.astype(np.longdouble)) * 0.5
-    limit = np.iinfo(np.int64)
-    redo = np.flatnonzero(
-        ((wide != values) & (wide == midpoint)) | (ints == limit.max) | (ints == limit.min)
-    )
-    values[redo] = one_by_one(redo)
     return values
 
 
