@@ -115,11 +115,11 @@ def main() -> None:
     motion.channels += np.random.default_rng(0).normal(scale=1e-3, size=motion.channels.shape)
     print(f"{platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}")
     print(f"clip: {motion.n_frames} frames x {motion.skeleton.n_channels} channels")
-    print(f"{'':44}{'MB':>6}{'seconds':>10}{'vs baseline':>13}")
+    print(f"{'':50}{'MB':>6}{'seconds':>10}{'vs baseline':>13}")
 
     def row(label: str, seconds: float, baseline: float, mb: float | None = None) -> None:
         size = "" if mb is None else f"{mb:.1f}"
-        print(f"{label:44}{size:>6}{seconds:10.3f}{baseline / seconds:12.1f}x")
+        print(f"{label:50}{size:>6}{seconds:10.3f}{baseline / seconds:12.1f}x")
 
     files = (
         ("%.9g", "float32 precision (9 digits)"),

@@ -347,3 +347,17 @@ def test_long_decimals_round_correctly_on_ties():
     ]
     m = parse_bvh(_one_joint(5) + "MOTION\nFrames: 1\nFrame Time: 0.1\n" + " ".join(values) + "\n")
     assert m.channels[0].tolist() == [float(v) for v in values]
+
+
+@pytest.mark.slow
+@settings(max_examples=5000, deadline=None)
+@given(st.lists(st.lists(NUMBER_TEXT, min_size=6, max_size=6), min_size=1, max_size=40))
+def test_frame_values_equal_python_float_long_run(rows):
+    test_frame_values_equal_python_float_bit_for_bit.hypothesis.inner_test(rows)
+
+
+@pytest.mark.slow
+@settings(max_examples=5000, deadline=None)
+@given(st.data())
+def test_mutated_files_raise_only_bvh_error_long_run(data):
+    test_mutated_files_raise_only_bvh_error.hypothesis.inner_test(data)

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from cospeech.config import instantiate
 from cospeech.errors import MotionError
 from cospeech.motion import (
     GENEA2022_FULL_BODY,
@@ -18,7 +19,9 @@ from cospeech.motion import (
     smooth_random_motion,
     write_bvh,
 )
+from cospeech.motion.representations import MatrixRotationRepresentation
 from cospeech.motion.rotations import euler_to_matrix
+from cospeech.registry import Registry
 
 
 @pytest.fixture(scope="module")
@@ -175,3 +178,35 @@ def _without_positions(sk, name):
     channels = list(sk.channels)
     channels[j] = tuple(c for c in channels[j] if c.endswith("rotation"))
     return Skeleton(sk.names, sk.parents, sk.offsets, tuple(channels), sk.end_sites)
+
+
+class RotationMatrixRepresentation(MatrixRotationRepresentation):
+    """The docs' example of adding a representation (docs/representations.md)."""
+
+    suffixes = tuple(f"r{i}{j}" for i in range(3) for j in range(3))
+
+    def from_matrix(self, matrix):
+        return matrix.reshape(*matrix.shape[:-2], 9)
+
+    def to_matrix(self, values):
+        return values.reshape(*values.shape[:-1], 3, 3)
+
+
+def test_a_subclass_from_outside_is_a_full_part(motion):
+    registry = Registry("motion representation", MotionRepresentation)
+    registry.register("rotmat")(RotationMatrixRepresentation)
+    by_path = instantiate(
+        {
+            "class_path": f"{__name__}.RotationMatrixRepresentation",
+            "init_args": {"joints": ["b_head"]},
+        },
+        REPRESENTATIONS,
+    )
+    rep = instantiate({"class_path": "rotmat", "init_args": {"joints": ["b_head"]}}, registry)
+    for r in (by_path, rep):
+        r.fit(motion)
+        assert r.dim == 9 and r.channel_names[0] == "b_head_r00"
+        cols = r.skeleton.rotation_columns(r.skeleton.index("b_head"))
+        np.testing.assert_allclose(
+            r.decode(r.encode(motion)).channels[:, cols], motion.channels[:, cols], atol=1e-9
+        )
