@@ -361,3 +361,23 @@ def test_frame_values_equal_python_float_long_run(rows):
 @given(st.data())
 def test_mutated_files_raise_only_bvh_error_long_run(data):
     test_mutated_files_raise_only_bvh_error.hypothesis.inner_test(data)
+
+
+@settings(max_examples=500, deadline=None)
+@given(
+    st.lists(st.text(alphabet="0123456789.+-eE", min_size=1, max_size=8), min_size=3, max_size=3)
+)
+def test_value_syntax_is_pythons_on_number_characters(tokens):
+    # Over these characters float() accepts exactly the BVH number syntax.
+    text = _one_joint(3) + "MOTION\nFrames: 1\nFrame Time: 0.1\n" + " ".join(tokens) + "\n"
+    try:
+        expected = [float(t) for t in tokens]
+    except ValueError:
+        with pytest.raises(BVHError, match="is not a number"):
+            parse_bvh(text)
+        return
+    if not np.isfinite(expected).all():
+        with pytest.raises(BVHError, match="non-finite"):
+            parse_bvh(text)
+        return
+    assert parse_bvh(text).channels[0].tolist() == expected

@@ -83,7 +83,6 @@ class _Node:
     line: int
     offset: tuple[float, float, float] | None = None
     channels: tuple[str, ...] | None = None
-    opened: bool = False
 
 
 @dataclass
@@ -93,6 +92,7 @@ class _HierarchyParser:
     parents: list[int] = field(default_factory=list)
     nodes: list[_Node] = field(default_factory=list)
     end_nodes: list[_Node] = field(default_factory=list)
+    seen: dict[str, int] = field(default_factory=dict)  # joint name -> line
 
     def error(self, message: str, line: int) -> BVHError:
         return BVHError(message, self.path, line)
@@ -101,11 +101,13 @@ class _HierarchyParser:
         stack: list[_Node] = []
         pending: _Node | None = None
         seen_hierarchy = False
-        lineno = 0
-        for lineno, raw in enumerate(header.splitlines(), start=1):
+        last = 1  # the last line with something on it, for errors at the end of the text
+        # Split on \n only, so that line numbers agree with every other count of lines.
+        for lineno, raw in enumerate(header.split("\n"), start=1):
             tokens = raw.split()
             if not tokens:
                 continue
+            last = lineno
             key = tokens[0].upper()
             if not seen_hierarchy:
                 if key != "HIERARCHY" or len(tokens) != 1:
@@ -122,7 +124,6 @@ class _HierarchyParser:
             if key in ("ROOT", "JOINT"):
                 pending = self._joint(key, raw, tokens[0], stack, lineno)
                 if raw.rstrip().endswith("{"):
-                    pending.opened = True
                     stack.append(pending)
                     pending = None
             elif key == "END" and len(tokens) >= 2 and tokens[1].upper() == "SITE":
@@ -131,13 +132,11 @@ class _HierarchyParser:
                 pending = _Node("end", stack[-1].index, lineno)
                 self.end_nodes.append(pending)
                 if tokens[-1] == "{":
-                    pending.opened = True
                     stack.append(pending)
                     pending = None
             elif key == "{":
                 if pending is None or len(tokens) != 1:
                     raise self.error("unexpected '{': no ROOT, JOINT or End Site to open", lineno)
-                pending.opened = True
                 stack.append(pending)
                 pending = None
             elif key == "}":
@@ -170,29 +169,31 @@ class _HierarchyParser:
                     lineno,
                 )
         if not seen_hierarchy:
-            raise self.error("empty file: expected 'HIERARCHY'", max(lineno, 1))
+            raise self.error("empty file: expected 'HIERARCHY'", last)
         if pending is not None:
             raise self.error(
-                f"file ends before the '{{' of the line {pending.line} declaration", lineno
+                f"file ends before the '{{' of the line {pending.line} declaration", last
             )
         if stack:
             raise self.error(
                 f"unbalanced braces: {len(stack)} block(s) not closed (innermost opened at line "
                 f"{stack[-1].line}); file truncated?",
-                lineno,
+                last,
             )
         if not self.names:
-            raise self.error("no ROOT joint in the hierarchy", lineno)
+            raise self.error("no ROOT joint in the hierarchy", last)
         try:
             return Skeleton(
                 names=tuple(self.names),
                 parents=np.asarray(self.parents, dtype=np.int64),
                 offsets=np.asarray([n.offset for n in self.nodes], dtype=np.float64),
                 channels=tuple(n.channels or () for n in self.nodes),
-                end_sites=tuple((n.index, n.offset) for n in self.end_nodes if n.offset),
+                end_sites=tuple(
+                    (n.index, n.offset) for n in self.end_nodes if n.offset is not None
+                ),
             )
         except MotionError as exc:
-            raise self.error(str(exc), lineno) from None
+            raise self.error(str(exc), last) from None
 
     def _joint(self, key: str, raw: str, keyword: str, stack: list[_Node], lineno: int) -> _Node:
         name = raw.strip()[len(keyword) :].strip().removesuffix("{").strip()
@@ -204,10 +205,10 @@ class _HierarchyParser:
             raise self.error("JOINT outside of any ROOT", lineno)
         if stack and stack[-1].kind != "joint":
             raise self.error("JOINT inside an End Site", lineno)
-        if name in self.names:
-            first = self.nodes[self.names.index(name)].line
-            raise self.error(f"joint name {name!r} already used at line {first}", lineno)
+        if name in self.seen:
+            raise self.error(f"joint name {name!r} already used at line {self.seen[name]}", lineno)
         node = _Node("joint", len(self.names), lineno)
+        self.seen[name] = lineno
         self.names.append(name)
         self.parents.append(stack[-1].index if stack else -1)
         self.nodes.append(node)
@@ -227,7 +228,7 @@ class _HierarchyParser:
         return (x, y, z)
 
     def _channels(self, tokens: list[str], lineno: int) -> tuple[str, ...]:
-        if len(tokens) < 2 or not tokens[1].isdigit():
+        if len(tokens) < 2 or not (tokens[1].isascii() and tokens[1].isdigit()):
             raise self.error("CHANNELS must be followed by a channel count", lineno)
         count = int(tokens[1])
         names = tokens[2:]
@@ -317,7 +318,7 @@ def _parse_frames(
         return np.zeros((n_frames, 0))
     buf = np.frombuffer(raw, dtype=np.uint8, offset=start)
     # Values per line, from where each value starts, all in numpy.
-    space, starts, ends = token_bounds(buf)
+    starts, ends = token_bounds(buf)
     newlines = np.flatnonzero(buf == 10)
     counts = np.diff(np.searchsorted(starts, newlines), prepend=0, append=len(starts))
     rows = np.flatnonzero(counts)
@@ -339,7 +340,7 @@ def _parse_frames(
         )
     if n_frames == 0:
         return np.zeros((0, n_channels))
-    values = parse_numbers(buf, space, starts, ends)
+    values = parse_numbers(buf, starts, ends)
     if values is None:
         values = fromstring(raw[start:], np.float64)
     if values is None or values.size != n_frames * n_channels:

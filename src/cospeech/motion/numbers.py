@@ -41,8 +41,8 @@ def fromstring(text: bytes, dtype: type) -> NDArray[Any] | None:
             return None
 
 
-def token_bounds(buf: Bytes) -> tuple[NDArray[np.bool_], Index, Index]:
-    """``(is_separator, starts, ends)``: the separator mask and first/last byte of every token.
+def token_bounds(buf: Bytes) -> tuple[Index, Index]:
+    """``(starts, ends)``: index of the first and of the last byte of every token.
 
     Separators are exactly the bytes numpy's text parser skips: tab, newline, VT, FF, CR, space.
     """
@@ -50,12 +50,10 @@ def token_bounds(buf: Bytes) -> tuple[NDArray[np.bool_], Index, Index]:
     is_start, is_end = ~space, ~space
     is_start[1:] &= space[:-1]
     is_end[:-1] &= space[1:]
-    return space, np.flatnonzero(is_start), np.flatnonzero(is_end)
+    return np.flatnonzero(is_start), np.flatnonzero(is_end)
 
 
-def parse_numbers(
-    buf: Bytes, space: NDArray[np.bool_], starts: Index, ends: Index
-) -> NDArray[np.float64] | None:
+def parse_numbers(buf: Bytes, starts: Index, ends: Index) -> NDArray[np.float64] | None:
     """Every token of ``buf`` as float64, exactly as ``float()`` reads it, or None.
 
     None means some token is not a plain number (or the text is mostly special values); the
@@ -63,7 +61,6 @@ def parse_numbers(
 
     Args:
         buf: The text, as bytes.
-        space: Separator mask of ``buf`` (:func:`token_bounds`).
         starts: Index of the first byte of every token.
         ends: Index of the last byte of every token.
     """
@@ -85,7 +82,9 @@ def parse_numbers(
     exponent = np.zeros(n, dtype=np.int64)
     if e_pos.size:
         exponent_len = ends[e_token] - e_pos
-        odd[e_token[(exponent_len < 1) | (exponent_len > 4)]] = True
+        after = buf[np.minimum(e_pos + 1, len(buf) - 1)]
+        exponent_digits = exponent_len - ((after == 43) | (after == 45))
+        odd[e_token[(exponent_digits < 1) | (exponent_digits > 3)]] = True
         parsed = _parse_exponents(buf, e_pos, ends[e_token])
         if parsed is None:
             odd[e_token] = True
@@ -108,9 +107,14 @@ def parse_numbers(
     first = buf[starts]
     signed = (first == 45) | (first == 43)
     odd |= mantissa_end - starts + 1 - signed - has_dot < 1  # no digits: "-", ".", "e5"
-    # Other misplaced bytes (letters, a sign inside a mantissa, nan, inf) need no search: the
-    # integer parse fails on them or finds more values than tokens, and the caller's general
-    # parser takes over.
+    # A sign anywhere but first or right after the marker: numpy would read a lone "-" as 0.
+    at_start = np.zeros(len(buf), dtype=bool)
+    at_start[starts] = True
+    inner = np.flatnonzero(((buf == 45) | (buf == 43)) & ~at_start)
+    inner_token = token_of(inner)
+    odd[inner_token[inner != e_at[inner_token] + 1]] = True
+    # Other stray bytes (letters, nan, inf) need no search: the integer parse fails on them and
+    # the caller's general parser takes over.
     scale = decimals - exponent
     odd |= np.abs(scale) >= len(_POW10)
     scale[odd] = 0
