@@ -26,13 +26,13 @@ class RegistryError(ConfigError, KeyError):
         return str(self.args[0]) if self.args else ""
 
 
-class BVHError(CospeechError, ValueError):
-    """A BVH file is malformed.
+class InputFileError(CospeechError, ValueError):
+    """A data file is malformed; the message names the file, the line, and what was expected.
 
     Args:
         message: What was wrong and what was expected.
-        path: The file, if the text came from one.
-        line: 1-based line number of the offending line, if known.
+        path: The file.
+        line: 1-based line number, if the problem is on one line.
     """
 
     def __init__(
@@ -41,10 +41,26 @@ class BVHError(CospeechError, ValueError):
         self.message = message
         self.path = None if path is None else str(path)
         self.line = line
-        where = self.path if self.path is not None else "<BVH text>"
+        where = self.path if self.path is not None else "<input>"
         if line is not None:
             where = f"{where}, line {line}"
         super().__init__(f"{where}: {message}")
+
+
+class BVHError(InputFileError):
+    """A BVH file is malformed."""
+
+
+class TranscriptError(InputFileError):
+    """A transcript (TSV of word timings) is malformed."""
+
+
+class AudioError(InputFileError):
+    """An audio file is missing, empty or unreadable."""
+
+
+class MetadataError(InputFileError):
+    """A dataset metadata file is malformed."""
 
 
 class MotionError(CospeechError, ValueError):

@@ -1,0 +1,130 @@
+"""A clip: one recording's speech, transcript, speaker and (for training) motion."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cospeech.data.transcript import Word, read_transcript
+from cospeech.errors import AudioError
+from cospeech.motion import Motion, read_bvh
+
+__all__ = ["Clip", "audio_frame_count", "load_audio"]
+
+#: Sample rate the preset's features are defined at (GENEA 2022 audio).
+SAMPLE_RATE = 44100
+#: Frame rate of features and motion.
+FPS = 30.0
+
+
+def audio_frame_count(n_samples: int, sample_rate: int, fps: float = FPS) -> int:
+    """Frames the seed's features give for audio of ``n_samples``: the shortest of its streams.
+
+    The seed crops every stream to the shortest. Its spectral features have
+    ``1 + n_samples // hop`` frames (``hop = int(sample_rate / fps)``, centred STFT); its prosody
+    is sampled every ``1 / (10 fps)`` s up to one step before the end and averaged in tens. A
+    4.0-s clip at 44.1 kHz has 121 spectral and 119 prosody frames, so 119.
+    """
+    hop = int(1 / fps * sample_rate)
+    spectral = 1 + n_samples // hop
+    step = 1 / fps / 10
+    fine = len(np.arange(0, n_samples / sample_rate - step, step))
+    return max(0, min(spectral, fine // 10))
+
+
+def load_audio(
+    path: str | PathLike[str], sample_rate: int | None = SAMPLE_RATE
+) -> tuple[NDArray[np.float32], int]:
+    """Reads a wav as float32 mono, resampled to ``sample_rate`` (None keeps the file's rate).
+
+    Stereo is mixed down (the mean of the channels) and other rates are resampled (librosa's
+    soxr); each is reported once, as a warning naming the file.
+
+    Raises:
+        AudioError: If the file is missing, unreadable, or has no samples.
+    """
+    import soundfile
+
+    try:
+        audio, rate = soundfile.read(str(path), dtype="float32", always_2d=True)
+    except (OSError, RuntimeError, soundfile.LibsndfileError) as exc:
+        raise AudioError(f"cannot read audio: {exc}", path) from exc
+    if audio.size == 0:
+        raise AudioError("the audio has no samples", path)
+    if audio.shape[1] > 1:
+        warnings.warn(f"{path}: {audio.shape[1]} channels mixed down to mono", stacklevel=2)
+    mono = audio.mean(axis=1, dtype=np.float32) if audio.shape[1] > 1 else audio[:, 0]
+    if sample_rate is not None and rate != sample_rate:
+        import librosa
+
+        warnings.warn(f"{path}: resampled from {rate} Hz to {sample_rate} Hz", stacklevel=2)
+        mono = librosa.resample(mono, orig_sr=rate, target_sr=sample_rate).astype(np.float32)
+        rate = sample_rate
+    return np.ascontiguousarray(mono), int(rate)
+
+
+@dataclass(eq=False)
+class Clip:
+    """Everything known about one recording.
+
+    Args:
+        audio: ``(n_samples,)`` float32 mono speech in [-1, 1].
+        sample_rate: Samples per second.
+        words: The word-timed transcript, or None when there is none.
+        speaker: Zero-based speaker index, or None.
+        motion: The motion (training data), or None.
+        name: The clip's name (file stem), for messages.
+        interlocutor: The other party's clip in a dyadic recording, or None.
+        fps: Frame rate of features and motion.
+    """
+
+    audio: NDArray[np.float32]
+    sample_rate: int
+    words: list[Word] | None = None
+    speaker: int | None = None
+    motion: Motion | None = None
+    name: str = "clip"
+    interlocutor: Clip | None = None
+    fps: float = FPS
+
+    @classmethod
+    def from_files(
+        cls,
+        wav: str | PathLike[str],
+        tsv: str | PathLike[str] | None = None,
+        speaker: int | None = None,
+        bvh: str | PathLike[str] | None = None,
+        sample_rate: int | None = SAMPLE_RATE,
+    ) -> Clip:
+        """Loads a clip from its files (see :func:`load_audio` for the audio rules)."""
+        audio, rate = load_audio(wav, sample_rate)
+        return cls(
+            audio=audio,
+            sample_rate=rate,
+            words=None if tsv is None else read_transcript(tsv),
+            speaker=speaker,
+            motion=None if bvh is None else read_bvh(bvh),
+            name=Path(wav).stem,
+        )
+
+    @property
+    def duration(self) -> float:
+        """Audio length, seconds."""
+        return len(self.audio) / self.sample_rate
+
+    @property
+    def n_frames(self) -> int:
+        """Frames of every feature (and of the motion): the seed's rule, the shortest stream.
+
+        :func:`audio_frame_count` for the audio, cropped further to the motion when there is
+        one.
+        """
+        frames = audio_frame_count(len(self.audio), self.sample_rate, self.fps)
+        if self.motion is not None:
+            frames = min(frames, self.motion.n_frames)
+        return frames

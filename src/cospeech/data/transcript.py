@@ -1,0 +1,91 @@
+"""Word-timed transcripts: GENEA TSV files of ``start<TAB>end<TAB>word`` rows."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+
+from cospeech.errors import TranscriptError
+
+__all__ = ["Word", "parse_transcript", "read_transcript"]
+
+
+@dataclass(frozen=True)
+class Word:
+    """One transcript row: a token (possibly several words, punctuation, or empty) and its times.
+
+    Args:
+        start: Start time, seconds.
+        end: End time, seconds (``>= start``).
+        text: The token as written (``"Yeah,"``, ``"there is"``, ``"#laugh#"``, ``""``).
+    """
+
+    start: float
+    end: float
+    text: str
+
+
+def read_transcript(path: str | PathLike[str]) -> list[Word]:
+    """Reads a GENEA transcript TSV.
+
+    Real files have punctuation on tokens, two words in one row, and empty or whitespace-only
+    words; all are kept as written. Blank lines are skipped.
+
+    Raises:
+        TranscriptError: Naming the file and line: unreadable or non-UTF-8 file, a row without
+            three tab-separated fields, a time that is not a non-negative number, an end before
+            its start.
+    """
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise TranscriptError(f"cannot read file: {exc.strerror or exc}", path) from exc
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise TranscriptError(
+            f"not UTF-8 text (byte 0x{raw[exc.start]:02x}); save the transcript as UTF-8",
+            path,
+            line,
+        ) from None
+    return parse_transcript(text, path)
+
+
+def parse_transcript(text: str, path: str | PathLike[str] | None = None) -> list[Word]:
+    """Parses transcript text (see :func:`read_transcript`); ``path`` is for messages only."""
+    words = []
+    for number, line in enumerate(text.split("\n"), start=1):
+        line = line.rstrip("\r")
+        if not line.strip():
+            continue
+        fields = line.split("\t")
+        if len(fields) < 3:
+            raise TranscriptError(
+                f"expected 3 tab-separated fields (start, end, word), got {len(fields)}: {line!r}",
+                path,
+                number,
+            )
+        start, end = (
+            _time(f, name, path, number)
+            for f, name in zip(fields[:2], ("start", "end"), strict=True)
+        )
+        if end < start:
+            raise TranscriptError(f"end time {end} is before start time {start}", path, number)
+        # A tab inside the word column is kept as part of the token.
+        words.append(Word(start, end, "\t".join(fields[2:])))
+    return words
+
+
+def _time(field: str, name: str, path: str | PathLike[str] | None, line: int) -> float:
+    try:
+        value = float(field)
+    except ValueError:
+        raise TranscriptError(
+            f"{name} time {field!r} is not a number of seconds", path, line
+        ) from None
+    if not math.isfinite(value) or value < 0:
+        raise TranscriptError(f"{name} time {field!r} must be a non-negative number", path, line)
+    return value

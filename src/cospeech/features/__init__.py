@@ -1,0 +1,25 @@
+"""Features: speech (log-mel, MFCC, prosody), transcript (word vectors, flags), speaker.
+
+Registered extractors: ``log_mel``, ``mfcc``, ``prosody``, ``transcript``, ``speaker``. Add one by
+subclassing :class:`FeatureExtractor` and decorating it with ``@FEATURES.register(name)``.
+"""
+
+from cospeech.features.audio import LogMelExtractor, MFCCExtractor
+from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
+from cospeech.features.prosody import ProsodyExtractor
+from cospeech.features.speaker import SpeakerExtractor
+from cospeech.features.text import TranscriptExtractor, clean_token
+from cospeech.features.word_vectors import WordVectors
+
+__all__ = [
+    "FEATURES",
+    "FeatureError",
+    "FeatureExtractor",
+    "LogMelExtractor",
+    "MFCCExtractor",
+    "ProsodyExtractor",
+    "SpeakerExtractor",
+    "TranscriptExtractor",
+    "WordVectors",
+    "clean_token",
+]

@@ -1,0 +1,82 @@
+"""Spectral speech features with librosa: log-mel spectrogram and MFCC (the seed's settings)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cospeech.data.clip import Clip
+from cospeech.features.base import FEATURES, FeatureExtractor
+
+__all__ = ["LogMelExtractor", "MFCCExtractor"]
+
+
+def _hop(clip: Clip) -> int:
+    # The seed's hop: int(sr / 30) samples, 1470 at 44.1 kHz.
+    return int(1 / clip.fps * clip.sample_rate)
+
+
+@FEATURES.register("log_mel")
+class LogMelExtractor(FeatureExtractor):
+    """``log(mel power + 1e-10)``: librosa's mel spectrogram, centred frames, one per 1/fps s.
+
+    Args:
+        n_mels: Mel bands (64 in the preset).
+        n_fft: FFT size and window length (4096 in the preset).
+    """
+
+    group = "mel"
+
+    def __init__(self, n_mels: int = 64, n_fft: int = 4096) -> None:
+        self.n_mels, self.n_fft = n_mels, n_fft
+
+    @property
+    def dim(self) -> int:  # noqa: D102
+        return self.n_mels
+
+    def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
+        import librosa
+
+        power = librosa.feature.melspectrogram(
+            y=clip.audio,
+            sr=clip.sample_rate,
+            n_fft=self.n_fft,
+            hop_length=_hop(clip),
+            n_mels=self.n_mels,
+        )
+        log_power: NDArray[np.floating] = np.log(np.abs(power) + 1e-10).T
+        return log_power
+
+
+@FEATURES.register("mfcc")
+class MFCCExtractor(FeatureExtractor):
+    """librosa's MFCC over a mel spectrogram of the same frames as :class:`LogMelExtractor`.
+
+    Args:
+        n_mfcc: Coefficients (40 in the preset).
+        n_mels: Mel bands they are computed from (64).
+        n_fft: FFT size (4096).
+    """
+
+    group = "mfcc"
+
+    def __init__(self, n_mfcc: int = 40, n_mels: int = 64, n_fft: int = 4096) -> None:
+        self.n_mfcc, self.n_mels, self.n_fft = n_mfcc, n_mels, n_fft
+
+    @property
+    def dim(self) -> int:  # noqa: D102
+        return self.n_mfcc
+
+    def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
+        import librosa
+
+        mfcc = librosa.feature.mfcc(
+            y=clip.audio,
+            sr=clip.sample_rate,
+            n_mfcc=self.n_mfcc,
+            n_fft=self.n_fft,
+            hop_length=_hop(clip),
+            n_mels=self.n_mels,
+        )
+        coefficients: NDArray[np.floating] = mfcc.T
+        return coefficients
