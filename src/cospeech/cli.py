@@ -11,9 +11,10 @@ from cospeech.errors import CospeechError
 
 
 def _registries() -> dict[str, object]:
+    from cospeech.features import FEATURES
     from cospeech.motion.representations import REPRESENTATIONS
 
-    return {"representation": REPRESENTATIONS}
+    return {"feature": FEATURES, "representation": REPRESENTATIONS}
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
@@ -36,6 +37,35 @@ def _cmd_bvh_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_preprocess(args: argparse.Namespace) -> int:
+    from cospeech.data.cache import preprocess
+
+    summary = preprocess(
+        args.data,
+        args.out,
+        recipe=args.recipe,
+        word_vectors=args.word_vectors,
+        splits=args.splits,
+        workers=args.workers,
+        max_mismatch=args.max_mismatch,
+        progress=not args.quiet,
+    )
+    print(summary)
+    print(f"cache: {args.out}")
+    return 1 if args.strict and (summary.failed or summary.problems) else 0
+
+
+def _cmd_synthetic(args: argparse.Namespace) -> int:
+    from cospeech.data.synthetic import write_synthetic_corpus
+
+    clips = {"trn": args.train, "val": args.val, "tst": args.test}
+    root = write_synthetic_corpus(
+        args.out, {k: v for k, v in clips.items() if v}, args.seconds, args.speakers, args.seed
+    )
+    print(f"wrote {sum(clips.values())} clips of {args.seconds:g} s to {root}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``cospeech`` command."""
     parser = argparse.ArgumentParser(
@@ -51,6 +81,37 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bvh-info", help="read BVH files and summarise them (checks they parse)")
     p.add_argument("files", nargs="+", help="BVH files")
     p.set_defaults(func=_cmd_bvh_info)
+    p = sub.add_parser(
+        "preprocess",
+        help="build the feature/motion cache of a GENEA 2022-layout dataset",
+        description="Extract features and motion matrices of every clip into a cache folder, "
+        "in parallel; a rerun skips clips already cached with the same recipe and finishes an "
+        "interrupted run. Bad clips are listed at the end.",
+    )
+    p.add_argument("--data", required=True, help="dataset root (<split>/{wav,tsv,bvh}/)")
+    p.add_argument("--out", required=True, help="cache folder")
+    p.add_argument("--recipe", default="genea2022_fsh", help="recipe name or YAML file")
+    p.add_argument("--word-vectors", help="fastText .vec or .bin file for the transcript")
+    p.add_argument("--splits", nargs="+", help="splits to process (default: all)")
+    p.add_argument("--workers", type=int, help="worker processes (default: up to 4)")
+    p.add_argument(
+        "--max-mismatch", type=float, default=1.0, help="audio/motion length tolerance, s"
+    )
+    p.add_argument("--strict", action="store_true", help="exit 1 if any clip had a problem")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_preprocess)
+    p = sub.add_parser(
+        "synthetic",
+        help="write a small learnable synthetic corpus in the GENEA 2022 layout",
+    )
+    p.add_argument("--out", required=True, help="destination folder")
+    p.add_argument("--train", type=int, default=6, help="training clips")
+    p.add_argument("--val", type=int, default=2, help="validation clips")
+    p.add_argument("--test", type=int, default=1, help="test clips (no motion)")
+    p.add_argument("--seconds", type=float, default=20.0, help="length of each clip")
+    p.add_argument("--speakers", type=int, default=3, help="number of speakers")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=_cmd_synthetic)
     return parser
 
 

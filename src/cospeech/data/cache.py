@@ -1,0 +1,349 @@
+"""``cospeech preprocess``: a dataset -> a cache of per-clip feature and motion matrices.
+
+Layout of a cache folder::
+
+    manifest.json          spec (features, representation), its hash, column names and slices,
+                           normalisation statistics, representation state, clip list, problems
+    <split>/<name>.npz     features (frames, D) float32, motion (frames, C) float32 when the
+                           clip has motion, speaker, spec hash
+
+Every file is written to a temporary name and renamed, so an interrupted run leaves no broken
+file; a rerun skips clips already cached with the same spec and finishes the rest. Clips that
+cannot be processed are listed in the summary instead of stopping the run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+import traceback
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cospeech.config import instantiate, load_config, to_container
+from cospeech.data.clip import FPS, SAMPLE_RATE
+from cospeech.data.genea2022 import ClipEntry, Genea2022Dataset
+from cospeech.errors import ConfigError, CospeechError
+from cospeech.features.pipeline import FeaturePipeline, FeatureStats
+from cospeech.motion import REPRESENTATIONS, MotionRepresentation, read_bvh
+
+__all__ = ["CACHE_VERSION", "PreprocessSummary", "load_manifest", "preprocess"]
+
+CACHE_VERSION = 1
+MANIFEST = "manifest.json"
+
+
+@dataclass
+class PreprocessSummary:
+    """What a preprocessing run did."""
+
+    written: int = 0
+    up_to_date: int = 0
+    problems: list[str] = field(default_factory=list)
+    failed: list[str] = field(default_factory=list)
+
+    def __str__(self) -> str:
+        lines = [f"{self.written} clip(s) written, {self.up_to_date} already up to date"]
+        if self.failed:
+            lines.append(f"{len(self.failed)} clip(s) failed:")
+            lines += [f"  {f}" for f in self.failed]
+        if self.problems:
+            lines.append(f"{len(self.problems)} problem(s) in the dataset:")
+            lines += [f"  {p}" for p in self.problems]
+        return "\n".join(lines)
+
+
+def _spec(recipe: Any, word_vectors: str | PathLike[str] | None) -> dict[str, Any]:
+    features = to_container(recipe.get("features"))
+    representation = to_container(recipe.get("representation"))
+    if features is None or representation is None:
+        raise ConfigError("the recipe needs 'features' and 'representation' sections")
+    wv = None
+    if word_vectors is not None:
+        stat = Path(word_vectors).stat()
+        wv = {"name": Path(word_vectors).name, "size": stat.st_size, "mtime": int(stat.st_mtime)}
+    return {
+        "version": CACHE_VERSION,
+        "sample_rate": SAMPLE_RATE,
+        "fps": FPS,
+        "features": features,
+        "representation": representation,
+        "word_vectors": wv,
+    }
+
+
+def _hash(spec: dict[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
+
+
+# One pipeline and representation per worker process, built once.
+_WORKER: dict[str, Any] = {}
+
+
+def _init_worker(
+    spec: dict[str, Any], word_vectors: str | None, rep_state: dict[str, Any] | None
+) -> None:
+    _WORKER["pipeline"] = FeaturePipeline.from_config(spec["features"], word_vectors=word_vectors)
+    representation = instantiate(spec["representation"], REPRESENTATIONS, field="representation")
+    if rep_state is not None:
+        representation.load_state_dict(rep_state)
+    _WORKER["representation"] = representation
+    _WORKER["hash"] = _hash(spec)
+
+
+def _process(entry: ClipEntry, out: Path, max_mismatch: float) -> tuple[str, str | None]:
+    """Processes one clip into ``out``; returns (clip, error message or None)."""
+    label = f"{entry.split}/{entry.name}"
+    try:
+        pipeline: FeaturePipeline = _WORKER["pipeline"]
+        representation: MotionRepresentation = _WORKER["representation"]
+        clip = entry.load(motion=True)
+        arrays: dict[str, NDArray[Any]] = {}
+        if clip.motion is not None:
+            audio_seconds, motion_seconds = clip.duration, clip.motion.duration
+            if abs(audio_seconds - motion_seconds) > max_mismatch:
+                return label, (
+                    f"audio is {audio_seconds:.2f} s but motion {motion_seconds:.2f} s "
+                    f"(more than {max_mismatch} s apart)"
+                )
+        matrix = pipeline.extract(clip)
+        arrays["features"] = matrix.values
+        if clip.motion is not None:
+            motion = representation.encode(clip.motion)[: clip.n_frames]
+            arrays["motion"] = motion.astype(np.float32)
+            arrays["channel_sum"] = clip.motion.channels.sum(axis=0)
+            arrays["channel_count"] = np.array(clip.motion.n_frames)
+        arrays["speaker"] = np.array(entry.speaker)
+        arrays["spec_hash"] = np.array(_WORKER["hash"])
+        _save_npz(out, arrays)
+        return label, None
+    except CospeechError as exc:
+        return label, str(exc)
+    except Exception as exc:  # a clip must not stop the run; keep the cause for the summary
+        tail = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return label, f"unexpected error: {tail}"
+
+
+def _save_npz(path: Path, arrays: dict[str, NDArray[Any]]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez_compressed(f, allow_pickle=False, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            json.dump(data, f, indent=1)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _cached_hash(path: Path) -> str | None:
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return str(data["spec_hash"])
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def preprocess(
+    root: str | PathLike[str],
+    cache: str | PathLike[str],
+    recipe: str | PathLike[str] = "genea2022_fsh",
+    word_vectors: str | PathLike[str] | None = None,
+    splits: Sequence[str] | None = None,
+    train_splits: Sequence[str] = ("trn",),
+    workers: int | None = None,
+    max_mismatch: float = 1.0,
+    progress: bool = True,
+) -> PreprocessSummary:
+    """Builds (or completes) the cache of a GENEA 2022-layout dataset.
+
+    Args:
+        root: The dataset root.
+        cache: The cache folder (created).
+        recipe: Recipe name or YAML path with ``features`` and ``representation`` sections.
+        word_vectors: The ``.vec``/``.bin`` file for the transcript features.
+        splits: Splits to process (default: all with metadata).
+        train_splits: Splits the normalisation statistics and fitted pose come from.
+        workers: Worker processes (default: up to 4, one per core); 0 runs in this process.
+        max_mismatch: Largest difference of audio and motion length, seconds, before a clip is
+            reported as bad (within it both are cropped to the shorter).
+        progress: Show a progress bar.
+    """
+    from tqdm import tqdm
+
+    config = load_config(recipe)
+    spec = _spec(config, word_vectors)
+    spec_hash = _hash(spec)
+    speaker_counts = [
+        e.get("init_args", {}).get("n_speakers")
+        for e in spec["features"].get("extractors", [])
+        if isinstance(e, dict) and e.get("class_path") == "speaker"
+    ]
+    dataset = Genea2022Dataset(root, n_speakers=speaker_counts[0] if speaker_counts else None)
+    cache = Path(cache)
+    cache.mkdir(parents=True, exist_ok=True)
+    for stale in cache.rglob(".*.tmp"):  # left by a killed run
+        stale.unlink(missing_ok=True)
+    summary = PreprocessSummary()
+    entries: list[ClipEntry] = []
+    for split in splits or dataset.splits():
+        found, problems = dataset.entries(split)
+        entries += found
+        summary.problems += problems
+    if not entries:
+        raise ConfigError(f"{root}: no clips found (expected <split>/wav/*.wav and metadata)")
+
+    # The representation is fitted on the skeleton of the first clip with motion.
+    rep_state = None
+    with_motion = [e for e in entries if e.bvh is not None]
+    if with_motion:
+        representation = instantiate(
+            spec["representation"], REPRESENTATIONS, field="representation"
+        )
+        representation.fit(read_bvh(with_motion[0].bvh))  # type: ignore[arg-type]
+        rep_state = representation.state_dict()
+
+    todo = []
+    for entry in entries:
+        out = cache / entry.split / f"{entry.name}.npz"
+        if out.is_file() and _cached_hash(out) == spec_hash:
+            summary.up_to_date += 1
+        else:
+            todo.append((entry, out))
+    wv = None if word_vectors is None else str(word_vectors)
+    bar = tqdm(total=len(todo), desc="preprocess", unit="clip", disable=not progress or not todo)
+    if workers == 0 or len(todo) <= 1:
+        _init_worker(spec, wv, rep_state)
+        results = (_process(e, out, max_mismatch) for e, out in todo)
+        for label, error in results:
+            _record(summary, label, error)
+            bar.update()
+    else:
+        n = workers or min(4, os.cpu_count() or 1)
+        with ProcessPoolExecutor(
+            n, initializer=_init_worker, initargs=(spec, wv, rep_state)
+        ) as pool:
+            futures = [pool.submit(_process, e, out, max_mismatch) for e, out in todo]
+            for future in as_completed(futures):
+                _record(summary, *future.result())
+                bar.update()
+    bar.close()
+    _write_manifest(cache, spec, spec_hash, entries, train_splits, wv, rep_state, summary)
+    return summary
+
+
+def _record(summary: PreprocessSummary, label: str, error: str | None) -> None:
+    if error is None:
+        summary.written += 1
+    else:
+        summary.failed.append(f"{label}: {error}")
+
+
+def _write_manifest(
+    cache: Path,
+    spec: dict[str, Any],
+    spec_hash: str,
+    entries: list[ClipEntry],
+    train_splits: Sequence[str],
+    word_vectors: str | None,
+    rep_state: dict[str, Any] | None,
+    summary: PreprocessSummary,
+) -> None:
+    pipeline = FeaturePipeline.from_config(spec["features"], word_vectors=word_vectors)
+    clips: dict[str, list[dict[str, Any]]] = {}
+    train: list[NDArray[np.float32]] = []
+    channel_sum, channel_count = None, 0
+    for entry in sorted(entries, key=lambda e: (e.split, e.name)):
+        path = cache / entry.split / f"{entry.name}.npz"
+        if not path.is_file() or _cached_hash(path) != spec_hash:
+            continue
+        with np.load(path, allow_pickle=False) as data:
+            frames = int(data["features"].shape[0])
+            clips.setdefault(entry.split, []).append(
+                {
+                    "name": entry.name,
+                    "frames": frames,
+                    "speaker": entry.speaker,
+                    "motion": "motion" in data,
+                }
+            )
+            if entry.split in train_splits:
+                train.append(data["features"])
+                if "channel_sum" in data:
+                    channel_sum = data["channel_sum"] + (0 if channel_sum is None else channel_sum)
+                    channel_count += int(data["channel_count"])
+    stats = pipeline.fit_stats(train) if train else None
+    representation = None
+    if rep_state is not None:
+        rep = instantiate(spec["representation"], REPRESENTATIONS, field="representation")
+        rep.load_state_dict(rep_state)
+        if rep.fill == "mean" and channel_sum is not None and channel_count:
+            rep_state = {**rep_state, "fill_channels": (channel_sum / channel_count).tolist()}
+            rep.load_state_dict(rep_state)
+        representation = {
+            "spec": spec["representation"],
+            "state": rep_state,
+            "channels": rep.channel_names,
+        }
+    _write_json(
+        cache / MANIFEST,
+        {
+            "version": CACHE_VERSION,
+            "spec": spec,
+            "spec_hash": spec_hash,
+            "feature_names": pipeline.names,
+            "slices": {g: [s.start, s.stop] for g, s in pipeline.slices.items()},
+            "stats": None if stats is None else stats.to_dict(),
+            "train_splits": list(train_splits),
+            "representation": representation,
+            "clips": clips,
+            "failed": summary.failed,
+            "problems": summary.problems,
+        },
+    )
+
+
+def load_manifest(cache: str | PathLike[str]) -> dict[str, Any]:
+    """The manifest of a cache folder.
+
+    Raises:
+        ConfigError: If the folder has no readable manifest (run ``cospeech preprocess``).
+    """
+    path = Path(cache) / MANIFEST
+    try:
+        manifest: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ConfigError(
+            f"{path}: no readable cache manifest ({exc}); run `cospeech preprocess`"
+        ) from exc
+    if manifest.get("version") != CACHE_VERSION:
+        raise ConfigError(
+            f"{path}: cache version {manifest.get('version')}, expected {CACHE_VERSION}"
+        )
+    return manifest
+
+
+def feature_stats(manifest: dict[str, Any]) -> FeatureStats | None:
+    """The normalisation statistics stored in a manifest."""
+    stats = manifest.get("stats")
+    return None if stats is None else FeatureStats.from_dict(stats)

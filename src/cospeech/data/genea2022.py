@@ -1,0 +1,174 @@
+"""The GENEA Challenge 2022 dataset layout.
+
+``<root>/<split>/{wav,tsv,bvh}/<name>.*`` with ``<split>_metadata.csv`` in the split folder (or
+beside it), whose rows are ``name,finger_incl|no_finger,speaker_id`` with speaker ids from 1.
+The test split has no ``bvh`` folder.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+
+from cospeech.data.clip import SAMPLE_RATE, Clip
+from cospeech.data.transcript import read_transcript
+from cospeech.errors import MetadataError
+from cospeech.motion import read_bvh
+
+__all__ = ["ClipEntry", "Genea2022Dataset", "read_metadata"]
+
+
+@dataclass(frozen=True)
+class ClipEntry:
+    """One clip's files and metadata.
+
+    Args:
+        name: File stem.
+        split: Split folder name.
+        wav: The audio.
+        tsv: The transcript, or None when missing.
+        bvh: The motion, or None (test split, or missing).
+        speaker: Zero-based speaker index.
+        has_fingers: Whether the capture includes fingers.
+    """
+
+    name: str
+    split: str
+    wav: Path
+    tsv: Path | None
+    bvh: Path | None
+    speaker: int
+    has_fingers: bool
+
+    def load(self, sample_rate: int | None = SAMPLE_RATE, motion: bool = True) -> Clip:
+        """The clip, with its motion when it has one and ``motion`` is set."""
+        from cospeech.data.clip import load_audio
+
+        audio, rate = load_audio(self.wav, sample_rate)
+        return Clip(
+            audio=audio,
+            sample_rate=rate,
+            words=None if self.tsv is None else read_transcript(self.tsv),
+            speaker=self.speaker,
+            motion=read_bvh(self.bvh) if motion and self.bvh is not None else None,
+            name=self.name,
+        )
+
+
+def read_metadata(
+    path: str | PathLike[str], n_speakers: int | None = None
+) -> list[tuple[str, bool, int]]:
+    """Rows of a GENEA 2022 metadata file as ``(name, has_fingers, zero-based speaker)``.
+
+    A first line whose speaker field is not a number is taken as a header and skipped.
+
+    Raises:
+        MetadataError: Naming the file and line: a row without 3 comma-separated fields, a
+            finger field other than ``finger_incl``/``no_finger``, a speaker id that is not a
+            whole number from 1 (to ``n_speakers`` when given), a name listed twice.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MetadataError(f"cannot read metadata: {exc}", path) from exc
+    rows: list[tuple[str, bool, int]] = []
+    seen: dict[str, int] = {}
+    for number, fields in enumerate(csv.reader(text.splitlines()), start=1):
+        if not fields or not "".join(fields).strip():
+            continue
+        fields = [f.strip() for f in fields]
+        if len(fields) != 3:
+            raise MetadataError(
+                f"expected 3 fields (name,finger_incl|no_finger,speaker_id), got {len(fields)}",
+                path,
+                number,
+            )
+        name, fingers, speaker = fields
+        if not speaker.isdigit():
+            if number == 1 and not rows:
+                continue  # a header line
+            raise MetadataError(f"speaker id {speaker!r} is not a whole number", path, number)
+        if fingers not in ("finger_incl", "no_finger"):
+            raise MetadataError(
+                f"finger field {fingers!r}: expected 'finger_incl' or 'no_finger'", path, number
+            )
+        sid = int(speaker)
+        if sid < 1 or (n_speakers is not None and sid > n_speakers):
+            top = "" if n_speakers is None else f" to {n_speakers}"
+            raise MetadataError(f"speaker id {sid} outside the range 1{top}", path, number)
+        if name in seen:
+            raise MetadataError(f"clip {name!r} already listed on line {seen[name]}", path, number)
+        seen[name] = number
+        rows.append((name, fingers == "finger_incl", sid - 1))
+    return rows
+
+
+class Genea2022Dataset:
+    """A GENEA 2022-layout dataset root.
+
+    Args:
+        root: The folder holding the split folders.
+        n_speakers: Speakers the ids may range over (17 for GENEA 2022); None accepts any id
+            from 1.
+    """
+
+    def __init__(self, root: str | PathLike[str], n_speakers: int | None = None) -> None:
+        self.root = Path(root)
+        if not self.root.is_dir():
+            raise MetadataError("dataset root is not a folder", self.root)
+        self.n_speakers = n_speakers
+
+    def splits(self) -> list[str]:
+        """Split folders that have a metadata file, sorted."""
+        return sorted(
+            p.name for p in self.root.iterdir() if p.is_dir() and self._metadata_path(p.name)
+        )
+
+    def _metadata_path(self, split: str) -> Path | None:
+        for candidate in (
+            self.root / split / f"{split}_metadata.csv",
+            self.root / f"{split}_metadata.csv",
+        ):
+            if candidate.is_file():
+                return candidate
+        return None
+
+    def entries(self, split: str) -> tuple[list[ClipEntry], list[str]]:
+        """The split's clips, and a line for each problem in it.
+
+        Clips with missing audio or motion are left out; a missing transcript only gives
+        silent text features.
+        """
+        metadata = self._metadata_path(split)
+        if metadata is None:
+            raise MetadataError(f"no {split}_metadata.csv for split {split!r}", self.root / split)
+        folder = self.root / split
+        has_motion = (folder / "bvh").is_dir()
+        entries, problems = [], []
+        for name, fingers, speaker in read_metadata(metadata, self.n_speakers):
+            wav = folder / "wav" / f"{name}.wav"
+            tsv = folder / "tsv" / f"{name}.tsv"
+            bvh = folder / "bvh" / f"{name}.bvh"
+            if not wav.is_file():
+                problems.append(f"{split}/{name}: missing {wav}")
+                continue
+            if has_motion and not bvh.is_file():
+                problems.append(f"{split}/{name}: missing {bvh}")
+                continue
+            if not tsv.is_file():
+                problems.append(f"{split}/{name}: no transcript {tsv}; text features are silence")
+            entries.append(
+                ClipEntry(
+                    name=name,
+                    split=split,
+                    wav=wav,
+                    tsv=tsv if tsv.is_file() else None,
+                    bvh=bvh if has_motion else None,
+                    speaker=speaker,
+                    has_fingers=fingers,
+                )
+            )
+        return entries, problems

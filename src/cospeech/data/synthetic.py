@@ -1,0 +1,274 @@
+"""A small, learnable synthetic corpus in the GENEA 2022 layout (no data needed).
+
+``write_synthetic_corpus(root)`` writes ``<split>/{wav,tsv,bvh}/`` and
+``<split>/<split>_metadata.csv`` as the GENEA 2022 release lays them out (the test split without
+``bvh``), with the synthetic 83-joint GENEA-like skeleton, and ``vectors.vec``, random word
+vectors of its vocabulary in fastText's text format. The generative rule, which a model can learn
+from the speech:
+
+- **Speech.** Phrases of 3-9 syllables separated by pauses of 0.25-0.8 s. A syllable lasts
+  0.14-0.3 s: a consonant-like noise burst, then a voiced vowel (fundamental plus harmonics) under
+  a raised-cosine envelope. Pitch starts at the speaker's base (95-220 Hz) and declines over the
+  phrase; each phrase has its own loudness (0.35-1).
+- **Words.** Each 1-2 syllables are one word from a fixed vocabulary, written as a transcript row;
+  some rows carry punctuation (``"well,"``), some hold two words (``"there is"``), some pauses hold
+  a ``#laugh#`` row (with a breathy burst in the audio) or an empty row.
+- **Motion, a function of the speech.** The audio's loudness per frame (RMS, 30 fps), normalised
+  by the speaker's peak, drives a gesture signal ``g``: each syllable onset adds a stroke (quick
+  rise, slower fall, peaking about 0.2 s after the onset, like beat gestures that follow stress),
+  scaled by that loudness. The speaker's hands follow ``g`` with their own handedness and
+  amplitude (arm raise, elbow bend, wrist flick); the head nods on onsets; the chest leans with
+  the phrase loudness. In pauses ``g`` decays to the rest pose (arms down). A slow sway of a
+  few degrees, with a phase per clip, is the part no model can predict.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import tempfile
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cospeech.motion import Motion, genea_skeleton, write_bvh
+
+__all__ = ["SyntheticSpeaker", "synthesize_clip", "write_synthetic_corpus"]
+
+# fmt: off
+VOCABULARY = (
+    "yeah", "so", "I", "think", "that", "we", "well", "you", "know", "it", "was", "really",
+    "like", "the", "thing", "is", "and", "then", "there", "what", "about", "this", "kind", "of",
+    "people", "they", "said", "maybe", "right", "okay", "sure", "because", "actually", "just",
+)
+# fmt: on
+
+
+@dataclass(frozen=True)
+class SyntheticSpeaker:
+    """A speaker's voice and gesture style.
+
+    Args:
+        base_pitch: Fundamental frequency at phrase start, Hz.
+        right_hand: Weight of the right hand's gestures (0-1).
+        left_hand: Weight of the left hand's gestures (0-1).
+        amplitude: Overall gesture size, degrees.
+    """
+
+    base_pitch: float
+    right_hand: float
+    left_hand: float
+    amplitude: float
+
+    @classmethod
+    def make(cls, index: int, n_speakers: int) -> SyntheticSpeaker:
+        """The ``index``-th of ``n_speakers`` distinct speakers (deterministic)."""
+        rng = np.random.default_rng(1000 + index)
+        handedness = (index % 3) / 2  # 0: right-handed, 0.5: both, 1: left-handed
+        return cls(
+            base_pitch=95 + 125 * index / max(n_speakers - 1, 1),
+            right_hand=1.0 - 0.7 * handedness,
+            left_hand=0.3 + 0.7 * handedness,
+            amplitude=float(rng.uniform(25, 45)),
+        )
+
+
+def _stroke(fps: float) -> NDArray[np.float64]:
+    t = np.arange(int(0.9 * fps)) / fps
+    kernel = (t / 0.2) * np.exp(1 - t / 0.2)  # peaks at 0.2 s
+    normalized: NDArray[np.float64] = kernel / kernel.max()
+    return normalized
+
+
+def synthesize_clip(
+    seconds: float,
+    speaker: SyntheticSpeaker,
+    seed: int,
+    sample_rate: int = 44100,
+    fps: float = 30.0,
+) -> tuple[NDArray[np.float32], list[tuple[float, float, str]], Motion]:
+    """One clip: ``(audio, transcript rows, motion)`` following the module's rule."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * sample_rate)
+    audio = np.zeros(n)
+    rows: list[tuple[float, float, str]] = []
+    onsets: list[float] = []
+    t = rng.uniform(0.2, 0.6)
+    while t < seconds - 0.5:
+        loudness = rng.uniform(0.35, 1.0)
+        n_syllables = int(rng.integers(3, 10))
+        word_start, in_word = t, 0
+        word_len = int(rng.integers(1, 3))
+        for k in range(n_syllables):
+            length = rng.uniform(0.14, 0.3)
+            if t + length > seconds - 0.3:
+                break
+            pitch = speaker.base_pitch * (1.15 - 0.3 * k / n_syllables) * rng.uniform(0.95, 1.05)
+            _add_syllable(audio, t, length, pitch, loudness, sample_rate, rng)
+            onsets.append(t)
+            t += length
+            in_word += 1
+            if in_word == word_len or k == n_syllables - 1:
+                rows.append((round(word_start, 3), round(t, 3), _token(rng)))
+                word_start, in_word, word_len = t, 0, int(rng.integers(1, 3))
+        pause = rng.uniform(0.25, 0.8)
+        if rng.random() < 0.12 and t + pause < seconds:
+            _add_laugh(audio, t + 0.05, pause - 0.1, sample_rate, rng)
+            rows.append((round(t + 0.05, 3), round(t + pause - 0.05, 3), "#laugh#"))
+        elif rng.random() < 0.05:
+            rows.append((round(t + 0.05, 3), round(t + 0.1, 3), ""))
+        t += pause
+    audio = (0.5 * audio / max(np.abs(audio).max(), 1e-9)).astype(np.float32)
+    motion = _motion(audio, onsets, seconds, speaker, rng, sample_rate, fps)
+    return audio, rows, motion
+
+
+def _token(rng: np.random.Generator) -> str:
+    word = str(rng.choice(VOCABULARY))
+    roll = rng.random()
+    if roll < 0.1:
+        return word + str(rng.choice([",", ".", "?"]))
+    if roll < 0.18:
+        return f"{word} {rng.choice(VOCABULARY)}"
+    return word
+
+
+def _add_syllable(
+    audio: NDArray[np.float64],
+    start: float,
+    length: float,
+    pitch: float,
+    loudness: float,
+    rate: int,
+    rng: np.random.Generator,
+) -> None:
+    i0, n = int(start * rate), int(length * rate)
+    t = np.arange(n) / rate
+    burst = int(0.03 * rate)
+    audio[i0 : i0 + burst] += 0.15 * loudness * rng.normal(size=burst) * np.hanning(burst)
+    envelope = np.sin(np.pi * t / length) ** 2
+    phase = 2 * np.pi * np.cumsum(np.full(n, pitch) * np.linspace(1.0, 0.93, n)) / rate
+    voiced = sum(np.sin(h * phase) / h for h in (1, 2, 3, 4))
+    audio[i0 : i0 + n] += loudness * envelope * voiced
+
+
+def _add_laugh(
+    audio: NDArray[np.float64], start: float, length: float, rate: int, rng: np.random.Generator
+) -> None:
+    i0, n = int(start * rate), max(int(length * rate), 1)
+    t = np.arange(n) / rate
+    audio[i0 : i0 + n] += 0.2 * rng.normal(size=n) * (np.sin(2 * np.pi * 5 * t) > 0.3)
+
+
+def _motion(
+    audio: NDArray[np.float32],
+    onsets: list[float],
+    seconds: float,
+    speaker: SyntheticSpeaker,
+    rng: np.random.Generator,
+    rate: int,
+    fps: float,
+) -> Motion:
+    sk = genea_skeleton()
+    frames = int(seconds * fps)
+    hop = int(rate / fps)
+    rms = np.sqrt(
+        np.add.reduceat(audio.astype(np.float64) ** 2, np.arange(0, frames * hop, hop)) / hop
+    )
+    loud = np.clip(rms[:frames] / max(rms.max(), 1e-9), 0, 1)
+    impulses = np.zeros(frames)
+    for onset in onsets:
+        k = int(onset * fps)
+        if k < frames:
+            impulses[k] += loud[min(k + 3, frames - 1)]
+    g = np.convolve(impulses, _stroke(fps))[:frames]
+    g = np.clip(g, 0, 1.5)
+    phrase = np.convolve(loud, np.ones(int(fps)) / fps, mode="same")
+    sway = np.sin(2 * np.pi * 0.13 * np.arange(frames) / fps + rng.uniform(0, 2 * np.pi))
+    channels = np.broadcast_to(sk.rest_channels(), (frames, sk.n_channels)).copy()
+
+    def rotate(joint: str, axis: str, degrees: NDArray[np.float64]) -> None:
+        j = sk.index(joint)
+        channels[:, sk.rotation_columns(j)[sk.rotation_order(j).index(axis)]] += degrees
+
+    a = speaker.amplitude
+    for side, weight, sign in (("r", speaker.right_hand, 1.0), ("l", speaker.left_hand, -1.0)):
+        rotate(f"b_{side}_arm", "Z", sign * (75 - 0.8 * a * weight * g))  # arms down at rest
+        rotate(f"b_{side}_arm", "Y", sign * 0.4 * a * weight * g)
+        rotate(f"b_{side}_forearm", "Y", sign * (15 + 1.2 * a * weight * g))
+        rotate(f"b_{side}_wrist", "X", 0.6 * a * weight * np.gradient(g) * fps / 10)
+    rotate("b_head", "X", 0.25 * a * np.convolve(impulses, _stroke(fps) ** 3)[:frames])
+    rotate("b_spine2", "X", 6 * phrase)
+    rotate("b_spine1", "Z", 2.5 * sway)
+    root = sk.position_columns(sk.index("body_world"))
+    assert root is not None
+    channels[:, root[0]] += 1.5 * sway
+    return Motion(sk, channels, 1.0 / fps)
+
+
+def _write_wav(path: Path, audio: NDArray[np.float32], rate: int) -> None:
+    import soundfile
+
+    fd, tmp = tempfile.mkstemp(suffix=".wav", dir=path.parent)
+    os.close(fd)
+    soundfile.write(tmp, audio, rate, subtype="PCM_16")
+    os.replace(tmp, path)
+
+
+def write_synthetic_corpus(
+    root: str | PathLike[str],
+    clips: dict[str, int] | None = None,
+    seconds: float = 20.0,
+    n_speakers: int = 3,
+    seed: int = 0,
+    sample_rate: int = 44100,
+) -> Path:
+    """Writes the corpus and returns ``root``.
+
+    Args:
+        root: Destination folder (created).
+        clips: Clips per split; default ``{"trn": 6, "val": 2, "tst": 1}``. Splits named ``tst``
+            get no motion, as in the GENEA release.
+        seconds: Length of each clip.
+        n_speakers: Speakers, assigned in turn; metadata ids start at 1.
+        seed: Equal seeds give equal corpora.
+        sample_rate: Audio rate (44.1 kHz as GENEA 2022).
+    """
+    root = Path(root)
+    clips = clips or {"trn": 6, "val": 2, "tst": 1}
+    speakers = [SyntheticSpeaker.make(i, n_speakers) for i in range(n_speakers)]
+    number = 0
+    for split, count in clips.items():
+        folders = ["wav", "tsv"] + ([] if split == "tst" else ["bvh"])
+        for folder in folders:
+            (root / split / folder).mkdir(parents=True, exist_ok=True)
+        metadata = []
+        for k in range(count):
+            name = f"{split}_synthetic_{k:03d}"
+            speaker = number % n_speakers
+            audio, rows, motion = synthesize_clip(
+                seconds, speakers[speaker], seed * 100003 + number, sample_rate
+            )
+            _write_wav(root / split / "wav" / f"{name}.wav", audio, sample_rate)
+            tsv = "".join(f"{s:g}\t{e:g}\t{w}\n" for s, e, w in rows)
+            (root / split / "tsv" / f"{name}.tsv").write_text(tsv, encoding="utf-8")
+            if split != "tst":
+                write_bvh(motion, root / split / "bvh" / f"{name}.bvh")
+            metadata.append([name, "no_finger", speaker + 1])
+            number += 1
+        with open(root / split / f"{split}_metadata.csv", "w", newline="") as f:
+            csv.writer(f).writerows(metadata)
+    _write_vectors(root / "vectors.vec", seed)
+    return root
+
+
+def _write_vectors(path: Path, seed: int, dim: int = 300) -> None:
+    """Random fastText-format vectors for the corpus vocabulary (its own ``crawl-300d-2M.vec``)."""
+    rng = np.random.default_rng(seed + 7)
+    words = sorted(set(VOCABULARY) | {"laugh"})
+    lines = [f"{len(words)} {dim}"]
+    lines += [w + " " + " ".join(f"{v:.4f}" for v in rng.normal(size=dim)) for w in words]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
