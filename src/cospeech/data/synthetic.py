@@ -205,7 +205,7 @@ def _motion(
     rotate("b_spine1", "Z", 2.5 * sway)
     root = sk.position_columns(sk.index("body_world"))
     assert root is not None
-    channels[:, root[0]] += 1.5 * sway
+    channels[:, root[0]] += 0.3 * sway
     return Motion(sk, channels, 1.0 / fps)
 
 

@@ -6,6 +6,7 @@ subclassing :class:`FeatureExtractor` and decorating it with ``@FEATURES.registe
 
 from cospeech.features.audio import LogMelExtractor, MFCCExtractor
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
+from cospeech.features.pipeline import FeatureMatrix, FeaturePipeline, FeatureStats
 from cospeech.features.prosody import ProsodyExtractor
 from cospeech.features.speaker import SpeakerExtractor
 from cospeech.features.text import TranscriptExtractor, clean_token
@@ -15,6 +16,9 @@ __all__ = [
     "FEATURES",
     "FeatureError",
     "FeatureExtractor",
+    "FeatureMatrix",
+    "FeaturePipeline",
+    "FeatureStats",
     "LogMelExtractor",
     "MFCCExtractor",
     "ProsodyExtractor",

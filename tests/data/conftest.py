@@ -1,0 +1,24 @@
+from pathlib import Path
+
+import pytest
+
+from cospeech.data.cache import preprocess
+from cospeech.data.synthetic import write_synthetic_corpus
+
+# The corpus: 8 clips of 20 s (6 training, 2 validation), plus one test clip.
+CLIPS = {"trn": 6, "val": 2, "tst": 1}
+
+
+@pytest.fixture(scope="session")
+def corpus(tmp_path_factory) -> Path:
+    return write_synthetic_corpus(tmp_path_factory.mktemp("corpus"), CLIPS, seconds=20.0)
+
+
+@pytest.fixture(scope="session")
+def cache(corpus, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("cache")
+    summary = preprocess(
+        corpus, out, word_vectors=corpus / "vectors.vec", workers=2, progress=False
+    )
+    assert summary.written == 9 and not summary.failed, summary
+    return out
