@@ -1,6 +1,7 @@
 """Features: speech (log-mel, MFCC, prosody), transcript (word vectors, flags), speaker.
 
-Registered extractors: ``log_mel``, ``mfcc``, ``prosody``, ``transcript``, ``speaker``. Add one by
+Registered extractors: ``log_mel``, ``mfcc``, ``prosody``, ``transcript``, ``speaker``, and the
+batched torch versions ``log_mel_torch``, ``mfcc_torch``. Add one by
 subclassing :class:`FeatureExtractor` and decorating it with ``@FEATURES.register(name)``.
 """
 
@@ -10,6 +11,7 @@ from cospeech.features.pipeline import FeatureMatrix, FeaturePipeline, FeatureSt
 from cospeech.features.prosody import ProsodyExtractor
 from cospeech.features.speaker import SpeakerExtractor
 from cospeech.features.text import TranscriptExtractor, clean_token
+from cospeech.features.torch_spectral import TorchLogMelExtractor, TorchMFCCExtractor
 from cospeech.features.word_vectors import WordVectors
 
 __all__ = [
@@ -23,6 +25,8 @@ __all__ = [
     "MFCCExtractor",
     "ProsodyExtractor",
     "SpeakerExtractor",
+    "TorchLogMelExtractor",
+    "TorchMFCCExtractor",
     "TranscriptExtractor",
     "WordVectors",
     "clean_token",
