@@ -11,6 +11,8 @@ nav:
   - Home: index.md
   - Motion data: motion.md
   - Motion representations: representations.md
+  - Features: features.md
+  - Data: data.md
   - Development: development.md
   - API reference: api.md
   - Changelog: changelog.md

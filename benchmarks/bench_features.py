@@ -1,7 +1,7 @@
 """Feature extraction and word-vector loading speed, against the seed's ways in the same run.
 
-1. The preset's 427 features of a 60-s, 44.1-kHz clip on one core, cospeech against the seed's
-   prosody sampling (one Praat getter call per 1/300 s), the only part it loops over in Python.
+1. The preset's 427 features of a 60-s, 44.1-kHz clip on one core; and the sampling of Praat's
+   pitch and intensity, the seed's way (one getter call per 1/300 s) against the vectorised one.
 2. Loading a 200k-word x 300 ``.vec`` the second time (memory-mapped) against parsing it line by
    line into a dict of numpy arrays, as the seed's ``load_wordvectors`` does.
 
@@ -32,17 +32,31 @@ from cospeech.data.synthetic import SyntheticSpeaker, synthesize_clip
 from cospeech.features import FeaturePipeline, WordVectors
 
 
-def seed_prosody_sampling(clip: Clip) -> np.ndarray:
-    """The seed's compute_prosody: one Praat getter call per time step."""
+def prosody_sampling(clip: Clip) -> tuple[float, float, float]:
+    """Seconds of Praat's analyses, of sampling them the seed's way and of sampling them here."""
     import parselmouth
+
+    from cospeech.features.prosody import intensity_at, pitch_at
 
     step = 1 / 300
     sound = parselmouth.Sound(clip.audio.astype(np.float64), clip.sample_rate)
-    pitch, intensity = sound.to_pitch(time_step=step), sound.to_intensity(time_step=step)
     times = np.arange(0, sound.get_total_duration() - step, step)
+    start = time.perf_counter()
+    pitch, intensity = sound.to_pitch(time_step=step), sound.to_intensity(time_step=step)
+    analysis = time.perf_counter() - start
+    start = time.perf_counter()
+    # The seed's compute_prosody: one Praat getter call per time step.
     f0 = np.nan_to_num(np.asarray([pitch.get_value_at_time(t) for t in times]))
     db = np.nan_to_num(np.asarray([intensity.get_value(t) for t in times]))
-    return np.stack([f0, db])
+    loop = time.perf_counter() - start
+    start = time.perf_counter()
+    ours_f0 = pitch_at(
+        pitch.selected_array["frequency"], pitch.x1, pitch.dx, pitch.xmin, pitch.xmax, times
+    )
+    ours_db = intensity_at(intensity.values[0], intensity.x1, intensity.dx, times)
+    vectorised = time.perf_counter() - start
+    assert np.allclose(np.nan_to_num(ours_f0), f0) and np.allclose(np.nan_to_num(ours_db), db)
+    return analysis, loop, vectorised
 
 
 def seed_load_wordvectors(path: Path) -> dict[str, np.ndarray]:
@@ -93,8 +107,7 @@ def main() -> None:
         pipeline.extract(clip)  # warm-up (librosa's first call compiles)
         features = timed(lambda: pipeline.extract(clip))
         by_group = {e.group: timed(lambda e=e: e(clip)) for e in pipeline.extractors}
-        seed_prosody = timed(lambda: seed_prosody_sampling(clip), repeat=1)
-        ours_prosody = by_group["prosody"]
+        analysis, loop, vectorised = prosody_sampling(clip)
         mmap_load = timed(lambda: WordVectors.load(vec))
         seed_load = timed(lambda: seed_load_wordvectors(vec), repeat=1)
 
@@ -102,10 +115,10 @@ def main() -> None:
     print(f"  all features, cospeech:            {features:8.3f} s")
     for group, seconds in by_group.items():
         print(f"    {group:8}                          {seconds:8.3f} s")
-    print(
-        f"  prosody sampling, seed's loop:     {seed_prosody:8.3f} s  "
-        f"(cospeech's whole prosody {seed_prosody / ours_prosody:.1f}x faster)"
-    )
+    print(f"  prosody: Praat's analyses           {analysis:8.3f} s")
+    print(f"  prosody: sampling, seed's loop      {loop:8.3f} s")
+    ratio = loop / vectorised
+    print(f"  prosody: sampling, vectorised       {vectorised:8.3f} s  ({ratio:.0f}x faster)")
     print(f"\n{args.words}-word x 300 .vec")
     print(f"  first load (gensim parse + convert): {first:8.3f} s")
     print(f"  second load, memory-mapped:          {mmap_load:8.3f} s")
