@@ -8,6 +8,7 @@ import time
 import numpy as np
 import soundfile
 
+from cospeech.atomic import TEMPORARY_GLOB
 from cospeech.data.cache import load_manifest, preprocess
 
 
@@ -88,7 +89,7 @@ def test_killed_run_then_rerun_gives_the_same_cache(corpus, cache, tmp_path):
         corpus, out, word_vectors=corpus / "vectors.vec", workers=0, progress=False
     )
     assert summary.up_to_date == partial and summary.written == 9 - partial
-    assert not list(out.rglob("*.tmp"))
+    assert not list(out.rglob(TEMPORARY_GLOB))
     assert_same_cache(out, cache)
 
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 import traceback
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -29,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from cospeech.atomic import TEMPORARY_GLOB, atomic_path
 from cospeech.config import instantiate, load_config, to_container
 from cospeech.data.clip import FPS, SAMPLE_RATE
 from cospeech.data.genea2022 import ClipEntry, Genea2022Dataset
@@ -135,25 +135,13 @@ def _process(entry: ClipEntry, out: Path, max_mismatch: float) -> tuple[str, str
 
 def _save_npz(path: Path, arrays: dict[str, NDArray[Any]]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, allow_pickle=False, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez_compressed(f, allow_pickle=False, **arrays)
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(data, f, indent=1)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=1), encoding="utf-8")
 
 
 def _cached_hash(path: Path) -> str | None:
@@ -202,7 +190,7 @@ def preprocess(
     dataset = Genea2022Dataset(root, n_speakers=speaker_counts[0] if speaker_counts else None)
     cache = Path(cache)
     cache.mkdir(parents=True, exist_ok=True)
-    for stale in cache.rglob(".*.tmp"):  # left by a killed run
+    for stale in cache.rglob(TEMPORARY_GLOB):  # left by a killed run
         stale.unlink(missing_ok=True)
     summary = PreprocessSummary()
     entries: list[ClipEntry] = []

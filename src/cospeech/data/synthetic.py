@@ -25,8 +25,6 @@ from the speech:
 from __future__ import annotations
 
 import csv
-import os
-import tempfile
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -34,6 +32,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from cospeech.atomic import atomic_path
 from cospeech.motion import Motion, genea_skeleton, write_bvh
 
 __all__ = ["SyntheticSpeaker", "synthesize_clip", "write_synthetic_corpus"]
@@ -212,10 +211,8 @@ def _motion(
 def _write_wav(path: Path, audio: NDArray[np.float32], rate: int) -> None:
     import soundfile
 
-    fd, tmp = tempfile.mkstemp(suffix=".wav", dir=path.parent)
-    os.close(fd)
-    soundfile.write(tmp, audio, rate, subtype="PCM_16")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        soundfile.write(tmp, audio, rate, subtype="PCM_16")
 
 
 def write_synthetic_corpus(

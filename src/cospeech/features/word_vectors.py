@@ -10,7 +10,6 @@ with ``allow_pickle=False``.)
 
 from __future__ import annotations
 
-import os
 from os import PathLike
 from pathlib import Path
 from typing import Any
@@ -18,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from cospeech.atomic import atomic_path
 from cospeech.errors import InputFileError
 
 __all__ = ["WordVectors"]
@@ -121,17 +121,9 @@ class WordVectors:
 def _write_atomically(
     words_file: Path, matrix_file: Path, words: list[str], matrix: NDArray[np.float32]
 ) -> None:
-    # Both files go in under temporary names; the word list is renamed last, and a load needs
-    # both, so an interrupted conversion is simply redone.
-    tag = f".{os.getpid()}.tmp"
-    tmp_words, tmp_matrix = Path(f"{words_file}{tag}"), Path(f"{matrix_file}{tag}")
-    try:
-        with open(tmp_matrix, "wb") as f:
-            np.save(f, np.asarray(matrix, dtype=np.float32), allow_pickle=False)
-        tmp_words.write_text("\n".join(words), encoding="utf-8")
-        words_file.unlink(missing_ok=True)
-        os.replace(tmp_matrix, matrix_file)
-        os.replace(tmp_words, words_file)
-    finally:
-        tmp_words.unlink(missing_ok=True)
-        tmp_matrix.unlink(missing_ok=True)
+    # The word list goes in last, and a load needs both, so an interrupted conversion is redone.
+    words_file.unlink(missing_ok=True)
+    with atomic_path(matrix_file) as tmp, open(tmp, "wb") as f:
+        np.save(f, np.asarray(matrix, dtype=np.float32), allow_pickle=False)
+    with atomic_path(words_file) as tmp:
+        tmp.write_text("\n".join(words), encoding="utf-8")

@@ -14,9 +14,7 @@ joint names with punctuation or spaces, any frame time. A file with a ``HIERARCH
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
@@ -25,6 +23,7 @@ from typing import NoReturn
 import numpy as np
 from numpy.typing import NDArray
 
+from cospeech.atomic import atomic_path
 from cospeech.errors import BVHError, MotionError
 from cospeech.motion.numbers import fromstring, parse_numbers, token_bounds
 from cospeech.motion.skeleton import CHANNEL_NAMES, Motion, Skeleton
@@ -453,12 +452,5 @@ def write_bvh(motion: Motion, path: str | PathLike[str], precision: int | None =
             shortest text that reads back bit-exactly.
     """
     text = format_bvh(motion, precision)
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8", newline="\n")
