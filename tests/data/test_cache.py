@@ -12,9 +12,13 @@ from cospeech.atomic import TEMPORARY_GLOB
 from cospeech.data.cache import load_manifest, preprocess
 
 
+def clip_files(cache):
+    return sorted(p for p in cache.rglob("*.npz") if not p.name.startswith("."))
+
+
 def arrays(cache):
     out = {}
-    for path in sorted(cache.rglob("*.npz")):
+    for path in clip_files(cache):
         with np.load(path) as data:
             out[str(path.relative_to(cache))] = {k: data[k] for k in data.files}
     return out
@@ -49,12 +53,12 @@ def test_cache_is_built(cache):
 
 
 def test_rerun_is_a_no_op(corpus, cache):
-    before = {p: p.stat().st_mtime_ns for p in cache.rglob("*.npz")}
+    before = {p: p.stat().st_mtime_ns for p in clip_files(cache)}
     summary = preprocess(
         corpus, cache, word_vectors=corpus / "vectors.vec", workers=0, progress=False
     )
     assert summary.written == 0 and summary.up_to_date == 9
-    assert {p: p.stat().st_mtime_ns for p in cache.rglob("*.npz")} == before
+    assert {p: p.stat().st_mtime_ns for p in clip_files(cache)} == before
 
 
 def test_killed_run_then_rerun_gives_the_same_cache(corpus, cache, tmp_path):
@@ -76,13 +80,13 @@ def test_killed_run_then_rerun_gives_the_same_cache(corpus, cache, tmp_path):
     ]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
-    while len(list(out.rglob("*.npz"))) < 3 and time.monotonic() < deadline:
+    while len(clip_files(out)) < 3 and time.monotonic() < deadline:
         time.sleep(0.02)
     process.send_signal(signal.SIGKILL)
     process.wait()
-    partial = len(list(out.rglob("*.npz")))
+    partial = len(clip_files(out))
     assert 3 <= partial < 9 and not (out / "manifest.json").exists()
-    for path in out.rglob("*.npz"):  # every file that exists is whole
+    for path in clip_files(out):  # every clip file that exists is whole
         with np.load(path) as data:
             assert data["features"].shape[1] == 427
     summary = preprocess(
