@@ -31,3 +31,41 @@ def test_console_script_runs():
         [sys.executable, "-m", "cospeech.cli", "--version"], capture_output=True, text=True
     )
     assert out.returncode == 0 and out.stdout.startswith("cospeech ")
+
+
+def test_preprocess_errors_are_clean(tmp_path, capsys):
+    assert main(["preprocess", "--data", str(tmp_path / "none"), "--out", str(tmp_path / "c")]) == 1
+    assert "dataset root is not a folder" in capsys.readouterr().err
+    (tmp_path / "data").mkdir()
+    args = ["preprocess", "--data", str(tmp_path / "data"), "--out", str(tmp_path / "c")]
+    assert main([*args, "--word-vectors", str(tmp_path / "missing.vec")]) == 1
+    assert "missing.vec: word vector file not found" in capsys.readouterr().err
+    assert main([*args, "--recipe", "nope"]) == 1
+    assert "no packaged recipe" in capsys.readouterr().err
+
+
+def test_synthetic_then_preprocess(tmp_path, capsys):
+    corpus = tmp_path / "corpus"
+    assert (
+        main(
+            [
+                "synthetic",
+                "--out",
+                str(corpus),
+                "--train",
+                "2",
+                "--val",
+                "0",
+                "--test",
+                "0",
+                "--seconds",
+                "3",
+            ]
+        )
+        == 0
+    )
+    cache = tmp_path / "cache"
+    args = ["preprocess", "--data", str(corpus), "--out", str(cache), "--workers", "0", "--quiet"]
+    assert main([*args, "--word-vectors", str(corpus / "vectors.vec")]) == 0
+    assert "2 clip(s) written" in capsys.readouterr().out
+    assert (cache / "manifest.json").is_file()

@@ -32,7 +32,7 @@ from cospeech.atomic import TEMPORARY_GLOB, atomic_path
 from cospeech.config import instantiate, load_config, to_container
 from cospeech.data.clip import FPS, SAMPLE_RATE
 from cospeech.data.genea2022 import ClipEntry, Genea2022Dataset
-from cospeech.errors import ConfigError, CospeechError
+from cospeech.errors import ConfigError, CospeechError, InputFileError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.motion import REPRESENTATIONS, MotionRepresentation, read_bvh
 
@@ -69,6 +69,8 @@ def _spec(recipe: Any, word_vectors: str | PathLike[str] | None) -> dict[str, An
         raise ConfigError("the recipe needs 'features' and 'representation' sections")
     wv = None
     if word_vectors is not None:
+        if not Path(word_vectors).is_file():
+            raise InputFileError("word vector file not found", word_vectors)
         stat = Path(word_vectors).stat()
         wv = {"name": Path(word_vectors).name, "size": stat.st_size, "mtime": int(stat.st_mtime)}
     return {
