@@ -1,0 +1,166 @@
+"""``Tacotron2Gesture``: speech features in, motion out (pure torch; no Lightning)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import torch
+from torch import Tensor, nn
+
+from cospeech.config import instantiate
+from cospeech.nn.attention import ATTENTIONS, Attention, LocalityConstrainedAttention, length_mask
+from cospeech.nn.tacotron2 import Decoder, Encoder, Postnet
+
+__all__ = ["GestureOutput", "Tacotron2Gesture"]
+
+
+@dataclass
+class GestureOutput:
+    """What the model returns, channels-last.
+
+    Args:
+        decoder: ``(B, T, C)`` decoder output, zero past each length.
+        postnet: ``(B, T, C)`` decoder output plus the postnet's correction, zero past each length.
+        alignments: ``(B, T_out, T_in)`` attention weights, or None when not kept.
+    """
+
+    decoder: Tensor
+    postnet: Tensor
+    alignments: Tensor | None
+
+
+class Tacotron2Gesture(nn.Module):
+    """The seed's Tacotron2 gesture model with a swappable attention.
+
+    Args:
+        in_dim: Input features (427).
+        out_dim: Motion channels (78 full body, 57 upper body).
+        encoder_dim: Encoder width (512).
+        encoder_convolutions: Encoder convolutions (3).
+        encoder_kernel: Their width (5).
+        prenet_dim: Decoder prenet width (256).
+        attention_rnn_dim: Attention LSTMCell (1024).
+        decoder_rnn_dim: Decoder LSTMCell (1024).
+        attention: An :class:`Attention`, or a ``{class_path, init_args}`` spec whose
+            ``query_dim``/``memory_dim`` are filled in; default the preset's
+            locality-constrained attention (128, 32 filters, kernel 31, W = 30).
+        postnet_channels: Postnet width (512).
+        postnet_convolutions: Postnet layers (5).
+        postnet_kernel: Their width (5).
+        p_attention_dropout: Attention cell dropout (0.1).
+        p_decoder_dropout: Decoder cell dropout (0.1).
+        inference_prenet_dropout: Keep the prenets' dropout when not training, as the seed does
+            (True); False makes generation deterministic.
+    """
+
+    def __init__(
+        self,
+        in_dim: int = 427,
+        out_dim: int = 78,
+        encoder_dim: int = 512,
+        encoder_convolutions: int = 3,
+        encoder_kernel: int = 5,
+        prenet_dim: int = 256,
+        attention_rnn_dim: int = 1024,
+        decoder_rnn_dim: int = 1024,
+        attention: Attention | dict[str, Any] | str | None = None,
+        postnet_channels: int = 512,
+        postnet_convolutions: int = 5,
+        postnet_kernel: int = 5,
+        p_attention_dropout: float = 0.1,
+        p_decoder_dropout: float = 0.1,
+        inference_prenet_dropout: bool = True,
+    ) -> None:
+        super().__init__()
+        if attention is None:
+            attention = LocalityConstrainedAttention(attention_rnn_dim, encoder_dim)
+        elif not isinstance(attention, Attention):
+            attention = instantiate(
+                attention,
+                ATTENTIONS,
+                field="attention",
+                query_dim=attention_rnn_dim,
+                memory_dim=encoder_dim,
+            )
+        self.encoder = Encoder(in_dim, encoder_dim, encoder_convolutions, encoder_kernel)
+        self.decoder = Decoder(
+            out_dim,
+            encoder_dim,
+            attention,
+            prenet_dim,
+            attention_rnn_dim,
+            decoder_rnn_dim,
+            p_attention_dropout,
+            p_decoder_dropout,
+        )
+        self.postnet = Postnet(out_dim, postnet_channels, postnet_convolutions, postnet_kernel)
+        self.inference_prenet_dropout = inference_prenet_dropout
+
+    def _run(
+        self,
+        inputs: Tensor,
+        lengths: Tensor,
+        targets: Tensor | None,
+        prenet_dropout: bool,
+        teacher_forcing: float,
+        generator: torch.Generator | None,
+        keep_alignments: bool,
+    ) -> GestureOutput:
+        memory = self.encoder(inputs, lengths, prenet_dropout, generator)
+        decoded, alignments = self.decoder(
+            memory, lengths, targets, prenet_dropout, teacher_forcing, generator, keep_alignments
+        )
+        refined = decoded + self.postnet(decoded)
+        valid = length_mask(lengths, inputs.shape[1])[..., None]
+        return GestureOutput(decoded * valid, refined * valid, alignments)
+
+    def forward(
+        self,
+        inputs: Tensor,
+        lengths: Tensor,
+        targets: Tensor,
+        teacher_forcing: float = 1.0,
+        generator: torch.Generator | None = None,
+    ) -> GestureOutput:
+        """Teacher-forced pass (training).
+
+        Args:
+            inputs: ``(B, T, in_dim)`` features.
+            lengths: ``(B,)`` valid frames.
+            targets: ``(B, T, out_dim)`` motion.
+            teacher_forcing: Probability of feeding the target frame (1: always).
+            generator: Random source for dropout and scheduled sampling.
+        """
+        dropout = self.training or self.inference_prenet_dropout
+        return self._run(inputs, lengths, targets, dropout, teacher_forcing, generator, True)
+
+    @torch.no_grad()
+    def generate(
+        self,
+        inputs: Tensor,
+        lengths: Tensor | None = None,
+        prenet_dropout: bool | None = None,
+        seed: int | None = None,
+        keep_alignments: bool = True,
+    ) -> GestureOutput:
+        """Free-running generation for a padded batch, one output frame per input frame.
+
+        Args:
+            inputs: ``(B, T, in_dim)`` features.
+            lengths: ``(B,)`` valid frames (default: all ``T``).
+            prenet_dropout: None for the model's default (the seed's: on); False for
+                deterministic output.
+            seed: Seed of the prenet dropout, for reproducible output.
+            keep_alignments: Return the attention weights (``(B, T, T)``; turn off for very
+                long clips).
+        """
+        if lengths is None:
+            lengths = torch.full(
+                (inputs.shape[0],), inputs.shape[1], dtype=torch.long, device=inputs.device
+            )
+        dropout = self.inference_prenet_dropout if prenet_dropout is None else prenet_dropout
+        generator = None
+        if seed is not None:
+            generator = torch.Generator(device=inputs.device).manual_seed(seed)
+        return self._run(inputs, lengths, None, dropout, 1.0, generator, keep_alignments)

@@ -1,0 +1,76 @@
+"""The ``Attention`` contract: one decoder step of attention, its state passed explicitly."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import NamedTuple
+
+import torch
+from torch import Tensor, nn
+
+from cospeech.registry import Registry
+
+__all__ = ["ATTENTIONS", "Attention", "AttentionState", "length_mask"]
+
+
+class AttentionState(NamedTuple):
+    """What one decoder step passes to the next.
+
+    Args:
+        weights: ``(B, T_in)`` the previous step's attention weights.
+        cumulative: ``(B, T_in)`` their running sum.
+    """
+
+    weights: Tensor
+    cumulative: Tensor
+
+
+def length_mask(lengths: Tensor, max_len: int) -> Tensor:
+    """``(B, max_len)`` True on valid positions."""
+    return torch.arange(max_len, device=lengths.device)[None, :] < lengths[:, None]
+
+
+class Attention(nn.Module, ABC):
+    """Attention over encoder memory for one decoder step.
+
+    Parameters are the only tensors kept on the module: the state goes in and out of
+    :meth:`forward`. Call :meth:`process_memory` once per sequence and :meth:`init_state` once,
+    then :meth:`forward` at every step. Weights sum to 1 over the positions a variant allows
+    and are 0 elsewhere (always 0 on padding); an item of a padded batch gets what it gets alone.
+    """
+
+    def process_memory(self, memory: Tensor) -> Tensor:
+        """``(B, T_in, D)`` -> whatever :meth:`forward` reads as ``processed_memory``."""
+        return memory
+
+    def init_state(self, memory: Tensor, lengths: Tensor) -> AttentionState:
+        """The state before the first step (zero weights)."""
+        zeros = memory.new_zeros(memory.shape[:2])
+        return AttentionState(zeros, zeros)
+
+    @abstractmethod
+    def forward(
+        self,
+        query: Tensor,
+        memory: Tensor,
+        processed_memory: Tensor,
+        state: AttentionState,
+        step: int,
+        lengths: Tensor,
+    ) -> tuple[Tensor, Tensor, AttentionState]:
+        """One step.
+
+        Args:
+            query: ``(B, Q)`` the attention RNN's output.
+            memory: ``(B, T_in, D)`` encoder outputs.
+            processed_memory: From :meth:`process_memory`.
+            state: From :meth:`init_state` or the previous step.
+            step: Zero-based decoder step.
+            lengths: ``(B,)`` valid encoder frames per item.
+
+        Returns:
+            ``(context (B, D), weights (B, T_in), new state)``.
+        """
+
+
+ATTENTIONS: Registry[Attention] = Registry("attention", Attention)

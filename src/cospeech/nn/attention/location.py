@@ -1,0 +1,179 @@
+"""Additive attention: content-based, location-sensitive (Tacotron2) and locality-constrained."""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor, nn
+
+from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
+
+__all__ = [
+    "ContentAttention",
+    "LocalityConstrainedAttention",
+    "LocationSensitiveAttention",
+]
+
+
+@ATTENTIONS.register("content")
+class ContentAttention(Attention):
+    """Bahdanau's additive attention: ``v . tanh(W q + V m)`` over all valid frames.
+
+    Args:
+        query_dim: Size of the query (the attention RNN's output).
+        memory_dim: Size of the encoder outputs.
+        attention_dim: Size of the hidden layer (128 in the preset).
+    """
+
+    def __init__(self, query_dim: int, memory_dim: int, attention_dim: int = 128) -> None:
+        super().__init__()
+        self.query = nn.Linear(query_dim, attention_dim, bias=False)
+        self.memory = nn.Linear(memory_dim, attention_dim, bias=False)
+        self.v = nn.Linear(attention_dim, 1, bias=False)
+
+    def process_memory(self, memory: Tensor) -> Tensor:  # noqa: D102
+        return self.memory(memory)
+
+    def location_term(self, state: AttentionState) -> Tensor | float:
+        """``(B, T_in, A)`` added inside the tanh (none for pure content attention)."""
+        return 0.0
+
+    def allowed(self, lengths: Tensor, step: int, max_len: int) -> Tensor:
+        """``(B, T_in)`` True where attention may go: the valid frames."""
+        return length_mask(lengths, max_len)
+
+    def forward(  # noqa: D102
+        self,
+        query: Tensor,
+        memory: Tensor,
+        processed_memory: Tensor,
+        state: AttentionState,
+        step: int,
+        lengths: Tensor,
+    ) -> tuple[Tensor, Tensor, AttentionState]:
+        hidden = self.query(query)[:, None, :] + self.location_term(state) + processed_memory
+        energies = self.v(torch.tanh(hidden)).squeeze(-1)
+        energies = energies.masked_fill(~self.allowed(lengths, step, memory.shape[1]), -torch.inf)
+        weights = F.softmax(energies, dim=1)
+        context = torch.bmm(weights[:, None, :], memory).squeeze(1)
+        return context, weights, AttentionState(weights, state.cumulative + weights)
+
+
+@ATTENTIONS.register("location_sensitive")
+class LocationSensitiveAttention(ContentAttention):
+    """Tacotron2's attention: content plus convolved previous and cumulative weights.
+
+    Args:
+        query_dim: Size of the query.
+        memory_dim: Size of the encoder outputs.
+        attention_dim: Hidden size (128 in the preset).
+        n_filters: Location convolution filters (32).
+        kernel_size: Location convolution width (31).
+    """
+
+    def __init__(
+        self,
+        query_dim: int,
+        memory_dim: int,
+        attention_dim: int = 128,
+        n_filters: int = 32,
+        kernel_size: int = 31,
+    ) -> None:
+        super().__init__(query_dim, memory_dim, attention_dim)
+        if kernel_size % 2 != 1:
+            raise ValueError(f"the location kernel must have an odd size, got {kernel_size}")
+        self.halo = kernel_size // 2
+        self.location_conv = nn.Conv1d(2, n_filters, kernel_size, padding=self.halo, bias=False)
+        self.location_dense = nn.Linear(n_filters, attention_dim, bias=False)
+
+    def location_term(self, state: AttentionState) -> Tensor:  # noqa: D102
+        stacked = torch.stack([state.weights, state.cumulative], dim=1)  # (B, 2, T_in)
+        return self.location_dense(self.location_conv(stacked).transpose(1, 2))
+
+
+@ATTENTIONS.register("locality_constrained")
+class LocalityConstrainedAttention(LocationSensitiveAttention):
+    """Location-sensitive attention restricted to encoder frames ``[t - W, t + W]`` (the preset).
+
+    The window of decoder step ``t`` is ``[min(max(t - W, 0), L - 1), min(t + W, L - 1)]`` for an
+    item of ``L`` valid frames, as the seed computes it: past the end it shrinks onto the last
+    frames. Energies, the location convolution (with its halo, zero outside the sequence) and the
+    context are computed on the window only, so a step costs O(W), not O(T_in).
+
+    Args:
+        query_dim: Size of the query.
+        memory_dim: Size of the encoder outputs.
+        attention_dim: Hidden size (128).
+        n_filters: Location filters (32).
+        kernel_size: Location kernel (31).
+        window: ``W``, frames each side (30 in the preset).
+    """
+
+    def __init__(
+        self,
+        query_dim: int,
+        memory_dim: int,
+        attention_dim: int = 128,
+        n_filters: int = 32,
+        kernel_size: int = 31,
+        window: int = 30,
+    ) -> None:
+        super().__init__(query_dim, memory_dim, attention_dim, n_filters, kernel_size)
+        self.window = window
+
+    def bounds(self, lengths: Tensor, step: int) -> tuple[Tensor, Tensor]:
+        """``(first, last)`` allowed encoder frame of every item, ``(B,)`` each."""
+        last_valid = lengths - 1
+        first = torch.clamp(
+            torch.clamp(last_valid.new_tensor(step - self.window), min=0), max=last_valid
+        )
+        last = torch.clamp(last_valid.new_tensor(step + self.window), max=last_valid)
+        last = torch.maximum(last, first)
+        return first, last
+
+    def allowed(self, lengths: Tensor, step: int, max_len: int) -> Tensor:  # noqa: D102
+        # The masked full-length form of the window (what the seed computes); forward() slices.
+        first, last = self.bounds(lengths, step)
+        positions = torch.arange(max_len, device=lengths.device)[None, :]
+        return (positions >= first[:, None]) & (positions <= last[:, None])
+
+    def forward(  # noqa: D102
+        self,
+        query: Tensor,
+        memory: Tensor,
+        processed_memory: Tensor,
+        state: AttentionState,
+        step: int,
+        lengths: Tensor,
+    ) -> tuple[Tensor, Tensor, AttentionState]:
+        batch, max_len = state.weights.shape
+        width = 2 * self.window + 1
+        first, last = self.bounds(lengths, step)
+        offsets = torch.arange(width, device=memory.device)
+        positions = first[:, None] + offsets[None, :]  # (B, width)
+        valid = positions <= last[:, None]
+        index = positions.clamp(max=max_len - 1)
+        # Location features of the window from the weights around it (zero beyond the edges).
+        halo_positions = (
+            first[:, None] - self.halo + torch.arange(width + 2 * self.halo, device=memory.device)
+        )
+        inside = (halo_positions >= 0) & (halo_positions < max_len)
+        halo_index = halo_positions.clamp(0, max_len - 1)
+        previous = (
+            torch.stack(
+                [state.weights.gather(1, halo_index), state.cumulative.gather(1, halo_index)], dim=1
+            )
+            * inside[:, None, :]
+        )
+        location = F.conv1d(previous, self.location_conv.weight)  # (B, F, width): no padding
+        location = self.location_dense(location.transpose(1, 2))
+        window_memory = processed_memory.gather(
+            1, index[..., None].expand(-1, -1, processed_memory.shape[2])
+        )
+        hidden = self.query(query)[:, None, :] + location + window_memory
+        energies = self.v(torch.tanh(hidden)).squeeze(-1).masked_fill(~valid, -torch.inf)
+        window_weights = F.softmax(energies, dim=1) * valid
+        values = memory.gather(1, index[..., None].expand(-1, -1, memory.shape[2]))
+        context = torch.bmm(window_weights[:, None, :], values).squeeze(1)
+        weights = memory.new_zeros(batch, max_len).scatter_add(1, index, window_weights)
+        return context, weights, AttentionState(weights, state.cumulative + weights)

@@ -1,0 +1,298 @@
+"""Tacotron2 for gestures, in pure torch and channels-last: encoder, decoder, postnet.
+
+The same network as the seed's (DESIGN.md's table) with every size a constructor argument.
+The decoder's state is a value passed into and out of each step; no tensors are kept on
+``self`` but parameters. One output frame per input frame; no stop token.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor, nn
+
+from cospeech.nn.attention.base import Attention, AttentionState
+
+__all__ = ["Decoder", "DecoderState", "Encoder", "Postnet", "Prenet"]
+
+
+class Prenet(nn.Module):
+    """Linear layers without bias, each followed by ReLU and dropout.
+
+    Whether the dropout is applied is the caller's choice per call: the seed applies it always,
+    at inference too, which is what makes its output vary from run to run.
+
+    Args:
+        in_dim: Input size.
+        sizes: Output size of each layer.
+        p: Dropout probability (0.5).
+    """
+
+    def __init__(self, in_dim: int, sizes: list[int], p: float = 0.5) -> None:
+        super().__init__()
+        dims = [in_dim, *sizes]
+        self.layers = nn.ModuleList(
+            nn.Linear(a, b, bias=False) for a, b in itertools.pairwise(dims)
+        )
+        self.p = p
+
+    def forward(self, x: Tensor, dropout: bool, generator: torch.Generator | None = None) -> Tensor:
+        """``(..., in_dim)`` -> ``(..., sizes[-1])``."""
+        for layer in self.layers:
+            x = F.relu(layer(x))
+            if dropout and self.p > 0:
+                keep = torch.empty_like(x).bernoulli_(1 - self.p, generator=generator)
+                x = x * keep / (1 - self.p)
+        return x
+
+
+class ConvBlock(nn.Module):
+    """Conv1d (same padding) + BatchNorm over ``(B, C, T)``."""
+
+    def __init__(self, in_channels: int, out_channels: int, kernel_size: int) -> None:
+        super().__init__()
+        self.conv = nn.Conv1d(in_channels, out_channels, kernel_size, padding=kernel_size // 2)
+        self.norm = nn.BatchNorm1d(out_channels)
+
+    def forward(self, x: Tensor) -> Tensor:
+        return self.norm(self.conv(x))
+
+
+class Encoder(nn.Module):
+    """Input prenet, convolutions with BatchNorm/ReLU/dropout, and a BiLSTM (packed by length).
+
+    Args:
+        in_dim: Input features per frame (427 in the preset).
+        dim: Width of the prenet, convolutions and BiLSTM output (512).
+        n_convolutions: Convolution layers (3).
+        kernel_size: Their width (5).
+        dropout: Dropout after each convolution, in training (0.5).
+    """
+
+    def __init__(
+        self,
+        in_dim: int,
+        dim: int = 512,
+        n_convolutions: int = 3,
+        kernel_size: int = 5,
+        dropout: float = 0.5,
+    ) -> None:
+        super().__init__()
+        self.prenet = Prenet(in_dim, [dim, dim])
+        self.convolutions = nn.ModuleList(
+            ConvBlock(dim, dim, kernel_size) for _ in range(n_convolutions)
+        )
+        self.lstm = nn.LSTM(dim, dim // 2, batch_first=True, bidirectional=True)
+        self.dropout = dropout
+
+    def forward(
+        self,
+        inputs: Tensor,
+        lengths: Tensor,
+        prenet_dropout: bool,
+        generator: torch.Generator | None = None,
+    ) -> Tensor:
+        """``(B, T, in_dim)``, ``(B,)`` -> ``(B, T, dim)`` (zero past each length)."""
+        x = self.prenet(inputs, prenet_dropout, generator).transpose(1, 2)
+        for conv in self.convolutions:
+            x = F.dropout(F.relu(conv(x)), self.dropout, self.training)
+        packed = nn.utils.rnn.pack_padded_sequence(
+            x.transpose(1, 2), lengths.cpu(), batch_first=True, enforce_sorted=False
+        )
+        outputs, _ = self.lstm(packed)
+        padded, _ = nn.utils.rnn.pad_packed_sequence(
+            outputs, batch_first=True, total_length=inputs.shape[1]
+        )
+        return padded
+
+
+class Postnet(nn.Module):
+    """Convolutions refining the decoder output; the model adds the result (residual).
+
+    Args:
+        dim: Motion channels.
+        channels: Hidden channels (512).
+        n_convolutions: Layers (5); tanh after all but the last.
+        kernel_size: Width (5).
+        dropout: After every layer, in training (0.5).
+    """
+
+    def __init__(
+        self,
+        dim: int,
+        channels: int = 512,
+        n_convolutions: int = 5,
+        kernel_size: int = 5,
+        dropout: float = 0.5,
+    ) -> None:
+        super().__init__()
+        sizes = [dim] + [channels] * (n_convolutions - 1) + [dim]
+        self.convolutions = nn.ModuleList(
+            ConvBlock(a, b, kernel_size) for a, b in itertools.pairwise(sizes)
+        )
+        self.dropout = dropout
+
+    def forward(self, x: Tensor) -> Tensor:
+        """``(B, T, dim)`` -> ``(B, T, dim)`` correction."""
+        y = x.transpose(1, 2)
+        for i, conv in enumerate(self.convolutions):
+            y = conv(y)
+            if i < len(self.convolutions) - 1:
+                y = torch.tanh(y)
+            y = F.dropout(y, self.dropout, self.training)
+        return y.transpose(1, 2)
+
+
+@dataclass
+class DecoderState:
+    """Everything one decoder step hands to the next."""
+
+    attention_hidden: Tensor
+    attention_cell: Tensor
+    decoder_hidden: Tensor
+    decoder_cell: Tensor
+    context: Tensor
+    attention: AttentionState
+
+
+class Decoder(nn.Module):
+    """Autoregressive decoder: prenet, attention LSTMCell, attention, decoder LSTMCell, projection.
+
+    Args:
+        out_dim: Motion channels (78 full body).
+        memory_dim: Encoder output size (512).
+        attention: The attention variant (the decoder knows only the base class).
+        prenet_dim: Decoder prenet width (256, two layers).
+        attention_rnn_dim: Attention LSTMCell size (1024).
+        decoder_rnn_dim: Decoder LSTMCell size (1024).
+        p_attention_dropout: Dropout on the attention cell's states, in training (0.1).
+        p_decoder_dropout: Dropout on the decoder cell's states, in training (0.1).
+    """
+
+    def __init__(
+        self,
+        out_dim: int,
+        memory_dim: int,
+        attention: Attention,
+        prenet_dim: int = 256,
+        attention_rnn_dim: int = 1024,
+        decoder_rnn_dim: int = 1024,
+        p_attention_dropout: float = 0.1,
+        p_decoder_dropout: float = 0.1,
+    ) -> None:
+        super().__init__()
+        self.out_dim = out_dim
+        self.prenet = Prenet(out_dim, [prenet_dim, prenet_dim])
+        self.attention_rnn = nn.LSTMCell(prenet_dim + memory_dim, attention_rnn_dim)
+        self.attention = attention
+        self.decoder_rnn = nn.LSTMCell(attention_rnn_dim + memory_dim, decoder_rnn_dim)
+        self.projection = nn.Linear(decoder_rnn_dim + memory_dim, out_dim)
+        self.p_attention_dropout = p_attention_dropout
+        self.p_decoder_dropout = p_decoder_dropout
+
+    def init_state(self, memory: Tensor, lengths: Tensor) -> DecoderState:
+        """Zero states and context before the first step."""
+        batch = memory.shape[0]
+        a = memory.new_zeros(batch, self.attention_rnn.hidden_size)
+        d = memory.new_zeros(batch, self.decoder_rnn.hidden_size)
+        return DecoderState(
+            a,
+            a,
+            d,
+            d,
+            memory.new_zeros(batch, memory.shape[2]),
+            self.attention.init_state(memory, lengths),
+        )
+
+    def step(
+        self,
+        frame: Tensor,
+        memory: Tensor,
+        processed_memory: Tensor,
+        state: DecoderState,
+        step: int,
+        lengths: Tensor,
+    ) -> tuple[Tensor, Tensor, DecoderState]:
+        """One decoder step from the prenet output of the previous frame.
+
+        Args:
+            frame: ``(B, prenet_dim)`` the previous output frame after the prenet.
+            memory: ``(B, T_in, D)`` encoder outputs.
+            processed_memory: The attention's processed memory.
+            state: The previous step's state.
+            step: Zero-based step index.
+            lengths: ``(B,)`` valid encoder frames.
+
+        Returns:
+            ``(output (B, out_dim), attention weights (B, T_in), new state)``.
+        """
+        h, c = self.attention_rnn(
+            torch.cat([frame, state.context], -1), (state.attention_hidden, state.attention_cell)
+        )
+        h = F.dropout(h, self.p_attention_dropout, self.training)
+        c = F.dropout(c, self.p_attention_dropout, self.training)
+        context, weights, attention = self.attention(
+            h, memory, processed_memory, state.attention, step, lengths
+        )
+        dh, dc = self.decoder_rnn(
+            torch.cat([h, context], -1), (state.decoder_hidden, state.decoder_cell)
+        )
+        dh = F.dropout(dh, self.p_decoder_dropout, self.training)
+        dc = F.dropout(dc, self.p_decoder_dropout, self.training)
+        output = self.projection(torch.cat([dh, context], -1))
+        return output, weights, DecoderState(h, c, dh, dc, context, attention)
+
+    def forward(
+        self,
+        memory: Tensor,
+        lengths: Tensor,
+        targets: Tensor | None,
+        prenet_dropout: bool,
+        teacher_forcing: float = 1.0,
+        generator: torch.Generator | None = None,
+        keep_alignments: bool = True,
+    ) -> tuple[Tensor, Tensor | None]:
+        """Runs ``memory.shape[1]`` steps, teacher-forced from ``targets`` or free-running.
+
+        Args:
+            memory: ``(B, T, D)`` encoder outputs.
+            lengths: ``(B,)`` valid frames.
+            targets: ``(B, T, out_dim)`` for teacher forcing, or None to feed back the outputs.
+            prenet_dropout: Apply the prenet's dropout.
+            teacher_forcing: Probability that a step is fed the target rather than the previous
+                output (scheduled sampling below 1; ignored without targets).
+            generator: Random source for prenet dropout and scheduled sampling.
+            keep_alignments: Return the ``(B, T, T)`` attention weights.
+
+        Returns:
+            ``(outputs (B, T, out_dim), alignments (B, T, T) or None)``.
+        """
+        batch, steps = memory.shape[:2]
+        processed = self.attention.process_memory(memory)
+        state = self.init_state(memory, lengths)
+        go = memory.new_zeros(batch, self.out_dim)
+        if targets is not None:
+            # Frames fed to steps 0..T-1: the go frame, then the targets shifted by one; their
+            # prenet runs once for all of them.
+            fed = self.prenet(
+                torch.cat([go[:, None], targets[:, :-1]], 1), prenet_dropout, generator
+            )
+        outputs, alignments = [], []
+        previous = go
+        for t in range(steps):
+            if targets is not None and (
+                teacher_forcing >= 1.0
+                or t == 0
+                or float(torch.rand((), generator=generator)) < teacher_forcing
+            ):
+                frame = fed[:, t]
+            else:
+                frame = self.prenet(previous, prenet_dropout, generator)
+            previous, weights, state = self.step(frame, memory, processed, state, t, lengths)
+            outputs.append(previous)
+            if keep_alignments:
+                alignments.append(weights)
+        return torch.stack(outputs, 1), torch.stack(alignments, 1) if keep_alignments else None

@@ -1,0 +1,103 @@
+"""The seed's small Tacotron2, loaded through models/reference.py, gives the seed's numbers."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from cospeech.models.reference import ReferenceCheckpointError, from_reference_checkpoint
+
+FIXTURE = Path(__file__).parent.parent / "data" / "tacotron2_small_parity.npz"
+
+
+@pytest.fixture(scope="module")
+def fixture():
+    return dict(np.load(FIXTURE))
+
+
+@pytest.fixture(scope="module")
+def state(fixture):
+    return {
+        k.removeprefix("state_dict/"): torch.from_numpy(np.array(v))
+        for k, v in fixture.items()
+        if k.startswith("state_dict/")
+    }
+
+
+@pytest.fixture(scope="module")
+def model(state):
+    # The fixture was recorded with every dropout off and BatchNorm in eval mode.
+    return from_reference_checkpoint(
+        {"state_dict": state},
+        inference_prenet_dropout=False,
+        p_attention_dropout=0.0,
+        p_decoder_dropout=0.0,
+    ).eval()
+
+
+def channels_last(array):
+    return torch.from_numpy(array).transpose(1, 2)
+
+
+def test_sizes_are_read_from_the_weights(model):
+    assert model.encoder.prenet.layers[0].in_features == 427
+    assert model.decoder.projection.out_features == 78
+    assert model.decoder.attention.window == 30
+
+
+def test_teacher_forced_pass_matches(model, fixture):
+    with torch.no_grad():
+        out = model(
+            channels_last(fixture["inputs"]),
+            torch.from_numpy(fixture["lengths"]),
+            channels_last(fixture["targets"]),
+        )
+    np.testing.assert_allclose(
+        out.decoder.transpose(1, 2).numpy(), fixture["tf_decoder_out"], atol=1e-5
+    )
+    np.testing.assert_allclose(out.alignments.numpy(), fixture["tf_alignments"], atol=1e-5)
+    # Outputs past item 1's length (70) are zero, as the seed's.
+    assert not out.postnet[1, 70:].any() and not out.decoder[1, 70:].any()
+    # The fixture's tf_postnet_out is (2, 57, 90), not this 78-channel model's output (see
+    # tests/data/README.md); the free-running test checks the postnet.
+    assert fixture["tf_postnet_out"].shape != tuple(out.postnet.transpose(1, 2).shape)
+
+
+def test_free_running_generation_matches(model, fixture):
+    out = model.generate(channels_last(fixture["inf_inputs"]), prenet_dropout=False)
+    np.testing.assert_allclose(
+        out.decoder.transpose(1, 2).numpy(), fixture["inf_decoder_out"], atol=1e-5
+    )
+    np.testing.assert_allclose(
+        out.postnet.transpose(1, 2).numpy(), fixture["inf_postnet_out"], atol=1e-5
+    )
+    np.testing.assert_allclose(out.alignments.numpy(), fixture["inf_alignments"], atol=1e-5)
+
+
+def test_path_checkpoint_and_mismatch_messages(state, tmp_path):
+    path = tmp_path / "checkpoint_21000.pt"
+    torch.save({"state_dict": state, "iteration": 21000}, path)
+    assert from_reference_checkpoint(path).decoder.projection.out_features == 78
+    broken = dict(state)
+    broken.pop("decoder.attention_rnn.bias_hh")
+    broken["decoder.extra.weight"] = torch.zeros(1)
+    broken["postnet.convolutions.4.0.conv.weight"] = torch.zeros(78, 48, 3)
+    with pytest.raises(ReferenceCheckpointError) as info:
+        from_reference_checkpoint(broken)
+    message = str(info.value)
+    assert "missing: decoder.attention_rnn.bias_hh" in message
+    assert "unexpected: decoder.extra.weight" in message
+    assert (
+        "postnet.convolutions.4.conv.weight: checkpoint (78, 48, 3), model (78, 48, 5)" in message
+    )
+    with pytest.raises(ReferenceCheckpointError, match=r"no 'encoder\.prenet\.layers\.0\.weight'"):
+        from_reference_checkpoint({"something": torch.zeros(1)})
+
+
+def test_inference_dropout_is_the_seeds_and_seedable(model, fixture):
+    inputs = channels_last(fixture["inf_inputs"])
+    a = model.generate(inputs, prenet_dropout=True, seed=3).postnet
+    b = model.generate(inputs, prenet_dropout=True, seed=3).postnet
+    c = model.generate(inputs, prenet_dropout=True, seed=4).postnet
+    assert torch.equal(a, b) and not torch.equal(a, c)

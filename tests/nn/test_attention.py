@@ -1,0 +1,85 @@
+"""Contract of every registered attention variant, and the locality window's slicing."""
+
+import pytest
+import torch
+
+from cospeech.nn.attention import ATTENTIONS, ContentAttention, LocalityConstrainedAttention
+
+Q, D = 12, 10
+
+
+def make(name):
+    cls = ATTENTIONS.get(name)
+    kwargs = {"attention_dim": 8}
+    if name != "content":
+        kwargs["n_filters"] = 4
+    if name == "locality_constrained":
+        kwargs["window"] = 5
+    return cls(Q, D, **kwargs).double()
+
+
+def run(att, memory, lengths, steps, queries):
+    processed = att.process_memory(memory)
+    state = att.init_state(memory, lengths)
+    contexts, weights = [], []
+    for t in range(steps):
+        c, w, state = att(queries[:, t], memory, processed, state, t, lengths)
+        contexts.append(c)
+        weights.append(w)
+    return torch.stack(contexts, 1), torch.stack(weights, 1)
+
+
+@pytest.mark.parametrize("name", ATTENTIONS.names())
+def test_contract(name):
+    torch.manual_seed(0)
+    att = make(name)
+    batch, frames = 3, 17
+    memory = torch.randn(batch, frames, D, dtype=torch.float64)
+    queries = torch.randn(batch, frames, Q, dtype=torch.float64, requires_grad=True)
+    lengths = torch.tensor([17, 9, 1])
+    contexts, weights = run(att, memory, lengths, frames, queries)
+    assert contexts.shape == (batch, frames, D) and weights.shape == (batch, frames, frames)
+    assert torch.isfinite(contexts).all() and torch.isfinite(weights).all()
+    torch.testing.assert_close(weights.sum(-1), torch.ones(batch, frames, dtype=torch.float64))
+    for b, n in enumerate(lengths.tolist()):
+        assert not weights[b, :, n:].any()  # nothing on padding
+    # an item of the padded batch gets what it gets alone
+    for b, n in enumerate(lengths.tolist()):
+        alone_c, alone_w = run(
+            att, memory[b : b + 1, :n], lengths[b : b + 1], frames, queries[b : b + 1]
+        )
+        torch.testing.assert_close(alone_c[0], contexts[b], atol=1e-10, rtol=0)
+        torch.testing.assert_close(alone_w[0], weights[b, :, :n], atol=1e-10, rtol=0)
+    (contexts.sum() + (weights * torch.arange(frames)).sum()).backward()
+    assert all(p.grad is not None and p.grad.abs().sum() > 0 for p in att.parameters())
+    assert queries.grad.abs().sum() > 0
+
+
+def test_locality_weights_stay_in_the_window():
+    att = make("locality_constrained")
+    memory = torch.randn(2, 30, D, dtype=torch.float64)
+    lengths = torch.tensor([30, 12])
+    _, weights = run(att, memory, lengths, 30, torch.randn(2, 30, Q, dtype=torch.float64))
+    for t in range(30):
+        for b, n in enumerate(lengths.tolist()):
+            first, last = min(max(t - 5, 0), n - 1), min(t + 5, n - 1)
+            outside = torch.ones(30, dtype=torch.bool)
+            outside[first : last + 1] = False
+            assert not weights[b, t, outside].any(), (b, t)
+
+
+@pytest.mark.parametrize("window", [1, 5, 30])
+def test_sliced_window_equals_the_masked_full_length_computation(window):
+    torch.manual_seed(1)
+    att = LocalityConstrainedAttention(Q, D, 8, 4, 31, window=window).double()
+    memory = torch.randn(3, 80, D, dtype=torch.float64)
+    lengths = torch.tensor([80, 50, 7])
+    processed = att.process_memory(memory)
+    sliced = masked = att.init_state(memory, lengths)
+    for t in range(95):
+        query = torch.randn(3, Q, dtype=torch.float64)
+        c1, w1, sliced = att(query, memory, processed, sliced, t, lengths)
+        # the seed's way: energies over all frames, then the window as a mask
+        c2, w2, masked = ContentAttention.forward(att, query, memory, processed, masked, t, lengths)
+        torch.testing.assert_close(c1, c2, atol=1e-6, rtol=0)
+        torch.testing.assert_close(w1, w2, atol=1e-6, rtol=0)
