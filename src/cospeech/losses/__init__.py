@@ -1,4 +1,4 @@
-"""Loss terms (registered: ``pose_mse``, ``pose_l1``, ``velocity``, ``acceleration``) and their sum."""
+"""Loss terms (``pose_mse``, ``pose_l1``, ``velocity``, ``acceleration``) and their weighted sum."""
 
 from cospeech.losses.base import LOSSES, LossTerm
 from cospeech.losses.terms import AccelerationLoss, PoseL1Loss, PoseMSELoss, VelocityLoss

@@ -59,7 +59,7 @@ class LossTerm(nn.Module, ABC):
         count = valid.sum() * values.shape[-1]
         return (values * valid[..., None]).sum() / torch.clamp(count, min=1)
 
-    def extra_repr(self) -> str:
+    def extra_repr(self) -> str:  # noqa: D102
         return f"weight={self.weight}, outputs={self.outputs}, channels={self.channels}"
 
 
