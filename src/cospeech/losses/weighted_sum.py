@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import torch
@@ -23,11 +23,9 @@ class WeightedSum(nn.Module):
             names to either (the names label the logged parts).
     """
 
-    def __init__(
-        self, terms: Sequence[LossTerm | dict[str, Any]] | dict[str, LossTerm | dict[str, Any]]
-    ) -> None:
+    def __init__(self, terms: Sequence[LossTerm | dict[str, Any]] | Mapping[str, Any]) -> None:
         super().__init__()
-        items = terms.items() if isinstance(terms, dict) else ((None, t) for t in terms)
+        items = terms.items() if isinstance(terms, Mapping) else ((None, t) for t in terms)
         built: dict[str, LossTerm] = {}
         for k, (name, term) in enumerate(items):
             if not isinstance(term, LossTerm):

@@ -1,3 +1,5 @@
+"""Shared fixtures: the synthetic corpus and its preprocessed cache, built once per session."""
+
 from pathlib import Path
 
 import pytest

@@ -1,0 +1,73 @@
+"""``GestureModule``: the Lightning side of training (the network itself stays pure torch)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import lightning
+import torch
+from torch import Tensor
+
+from cospeech.data.datamodule import GestureBatch
+from cospeech.losses import WeightedSum, preset_loss
+from cospeech.models import Tacotron2Gesture
+
+__all__ = ["GestureModule"]
+
+
+class GestureModule(lightning.LightningModule):
+    """Trains a :class:`~cospeech.models.Tacotron2Gesture` with teacher forcing.
+
+    Every argument is plain data, saved as hyper-parameters, so a checkpoint rebuilds the module.
+
+    Args:
+        model: :class:`Tacotron2Gesture` arguments (``attention`` as a ``{class_path,
+            init_args}`` spec).
+        loss: ``WeightedSum`` terms (specs); default the preset's (eqs. 6-8) with
+            ``root_channels`` root-translation channels.
+        root_channels: Root translation channels at the end of the motion (3 full body, 0 upper
+            body), for the default loss.
+        lr: Adam learning rate (1e-4).
+        weight_decay: Adam weight decay (1e-6).
+        teacher_forcing: Probability of feeding the target frame (1: always, as the seed).
+    """
+
+    def __init__(
+        self,
+        model: dict[str, Any] | None = None,
+        loss: list[dict[str, Any]] | dict[str, dict[str, Any]] | None = None,
+        root_channels: int = 3,
+        lr: float = 1e-4,
+        weight_decay: float = 1e-6,
+        teacher_forcing: float = 1.0,
+    ) -> None:
+        super().__init__()
+        self.save_hyperparameters()
+        self.model = Tacotron2Gesture(**(model or {}))
+        self.loss = WeightedSum(loss) if loss is not None else preset_loss(root_channels)
+        self.lr, self.weight_decay, self.teacher_forcing = lr, weight_decay, teacher_forcing
+
+    def _loss(self, batch: GestureBatch, stage: str) -> Tensor:
+        if batch.motion is None:
+            raise ValueError(f"{stage} batches need motion targets")
+        output = self.model(batch.features, batch.lengths, batch.motion, self.teacher_forcing)
+        total, parts = self.loss(output, batch.motion, batch.lengths)
+        size = len(batch.lengths)
+        self.log(f"{stage}/loss", total, prog_bar=True, batch_size=size)
+        for name, value in parts.items():
+            self.log(f"{stage}/{name}", value, batch_size=size)
+        return total
+
+    def training_step(self, batch: GestureBatch, batch_index: int) -> Tensor:  # noqa: D102
+        return self._loss(batch, "train")
+
+    def validation_step(self, batch: GestureBatch, batch_index: int) -> Tensor:  # noqa: D102
+        return self._loss(batch, "val")
+
+    def predict_step(self, batch: GestureBatch, batch_index: int) -> list[Tensor]:
+        """Free-running motion of each clip, ``(its frames, C)``."""
+        output = self.model.generate(batch.features, batch.lengths, keep_alignments=False)
+        return [output.postnet[i, :n] for i, n in enumerate(batch.lengths.tolist())]
+
+    def configure_optimizers(self) -> torch.optim.Optimizer:  # noqa: D102
+        return torch.optim.Adam(self.parameters(), lr=self.lr, weight_decay=self.weight_decay)

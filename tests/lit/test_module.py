@@ -1,0 +1,35 @@
+import lightning
+import torch
+
+from cospeech.config import load_config, to_container
+from cospeech.data.datamodule import GestureDataModule
+from cospeech.lit import GestureModule
+
+
+def test_fit_validate_predict_and_rebuild_from_checkpoint(cache, tmp_path):
+    config = to_container(load_config("tiny"))
+    lightning.seed_everything(0, verbose=False)
+    dm = GestureDataModule(
+        cache, batch_size=4, crop_frames=40, crops_per_epoch=8, eval_batch_size=2
+    )
+    module = GestureModule(model=config["model"], lr=1e-3)
+    trainer = lightning.Trainer(
+        max_steps=3,
+        logger=False,
+        enable_progress_bar=False,
+        enable_model_summary=False,
+        limit_val_batches=1,
+        default_root_dir=tmp_path,
+        gradient_clip_val=1.0,
+    )
+    before = [p.detach().clone() for p in module.parameters()]
+    trainer.fit(module, dm)
+    assert any(not torch.equal(a, b) for a, b in zip(before, module.parameters(), strict=True))
+    metrics = trainer.callback_metrics
+    assert torch.isfinite(metrics["val/loss"]) and {"val/pose", "val/root_pose"} <= set(metrics)
+    predictions = trainer.predict(module, dm.predict_dataloader())
+    assert predictions[0][0].shape == (599, 78)
+    checkpoint = next(tmp_path.rglob("*.ckpt"))
+    rebuilt = GestureModule.load_from_checkpoint(checkpoint, weights_only=False)
+    for a, b in zip(module.parameters(), rebuilt.parameters(), strict=True):
+        torch.testing.assert_close(a, b)
