@@ -196,6 +196,14 @@ class GestureDataModule(lightning.LightningDataModule):
             raise ConfigError(f"{self.cache}: the cache has no motion")
         return len(representation["channels"])
 
+    def motion_stats(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Per-channel mean and std (+ 1e-5) of the training clips' motion."""
+        motions = [c.motion for c in self._split_clips(self.train_splits) if c.motion is not None]
+        if not motions:
+            raise ConfigError(f"{self.cache}: no training motion for motion statistics")
+        data = np.concatenate(motions).astype(np.float64)
+        return data.mean(axis=0), data.std(axis=0) + 1e-5
+
     def _split_clips(self, splits: Sequence[str]) -> list[CachedClip]:
         return [c for s in splits for c in self.clips.get(s, [])]
 

@@ -30,6 +30,10 @@ class GestureModule(lightning.LightningModule):
         lr: Adam learning rate (1e-4).
         weight_decay: Adam weight decay (1e-6).
         teacher_forcing: Probability of feeding the target frame (1: always, as the seed).
+        normalize_motion: Train on motion z-scored with the training set's per-channel mean and
+            std (taken from the DataModule at fit time and stored in the checkpoint); outputs
+            are mapped back. The seed, and so the preset, train on the raw exp-maps (False);
+            small models learn much faster normalised.
     """
 
     def __init__(
@@ -40,18 +44,47 @@ class GestureModule(lightning.LightningModule):
         lr: float = 1e-4,
         weight_decay: float = 1e-6,
         teacher_forcing: float = 1.0,
+        normalize_motion: bool = False,
     ) -> None:
         super().__init__()
         self.save_hyperparameters()
         self.model = Tacotron2Gesture(**(model or {}))
+        out_dim = self.model.decoder.out_dim
+        self.normalize_motion = normalize_motion
+        self.register_buffer("motion_mean", torch.zeros(out_dim))
+        self.register_buffer("motion_std", torch.ones(out_dim))
+        self.register_buffer("has_motion_stats", torch.tensor(False))
         self.loss = WeightedSum(loss) if loss is not None else preset_loss(root_channels)
         self.lr, self.weight_decay, self.teacher_forcing = lr, weight_decay, teacher_forcing
+
+    def setup(self, stage: str) -> None:
+        """Takes the motion statistics from the DataModule when training normalised."""
+        if self.normalize_motion and not bool(self.has_motion_stats) and stage == "fit":
+            datamodule = getattr(self.trainer, "datamodule", None)
+            if datamodule is None or not hasattr(datamodule, "motion_stats"):
+                raise ValueError(
+                    "normalize_motion needs a GestureDataModule to take statistics from"
+                )
+            datamodule.setup(stage)
+            mean, std = datamodule.motion_stats()
+            self.motion_mean.copy_(torch.as_tensor(mean))
+            self.motion_std.copy_(torch.as_tensor(std))
+            self.has_motion_stats.fill_(True)
+
+    def to_model_space(self, motion: Tensor) -> Tensor:
+        """Motion -> what the network predicts (z-scored when ``normalize_motion``)."""
+        return (motion - self.motion_mean) / self.motion_std if self.normalize_motion else motion
+
+    def from_model_space(self, values: Tensor) -> Tensor:
+        """Inverse of :meth:`to_model_space`."""
+        return values * self.motion_std + self.motion_mean if self.normalize_motion else values
 
     def _loss(self, batch: GestureBatch, stage: str) -> Tensor:
         if batch.motion is None:
             raise ValueError(f"{stage} batches need motion targets")
-        output = self.model(batch.features, batch.lengths, batch.motion, self.teacher_forcing)
-        total, parts = self.loss(output, batch.motion, batch.lengths)
+        target = self.to_model_space(batch.motion)
+        output = self.model(batch.features, batch.lengths, target, self.teacher_forcing)
+        total, parts = self.loss(output, target, batch.lengths)
         size = len(batch.lengths)
         self.log(f"{stage}/loss", total, prog_bar=True, batch_size=size)
         for name, value in parts.items():
@@ -67,7 +100,8 @@ class GestureModule(lightning.LightningModule):
     def predict_step(self, batch: GestureBatch, batch_index: int) -> list[Tensor]:
         """Free-running motion of each clip, ``(its frames, C)``."""
         output = self.model.generate(batch.features, batch.lengths, keep_alignments=False)
-        return [output.postnet[i, :n] for i, n in enumerate(batch.lengths.tolist())]
+        motion = self.from_model_space(output.postnet)
+        return [motion[i, :n] for i, n in enumerate(batch.lengths.tolist())]
 
     def configure_optimizers(self) -> torch.optim.Optimizer:  # noqa: D102
         return torch.optim.Adam(self.parameters(), lr=self.lr, weight_decay=self.weight_decay)
