@@ -1,4 +1,4 @@
-"""Training the tiny recipe on the synthetic corpus learns: validation loss far below the mean pose's."""
+"""The tiny recipe learns the synthetic corpus: validation loss far below the mean pose's."""
 
 import lightning
 import numpy as np

@@ -36,6 +36,10 @@ class GestureModule(lightning.LightningModule):
             small models learn much faster normalised.
     """
 
+    motion_mean: Tensor
+    motion_std: Tensor
+    has_motion_stats: Tensor
+
     def __init__(
         self,
         model: dict[str, Any] | None = None,
