@@ -13,6 +13,7 @@ nav:
   - Motion representations: representations.md
   - Features: features.md
   - Data: data.md
+  - Model: model.md
   - Development: development.md
   - API reference: api.md
   - Changelog: changelog.md
