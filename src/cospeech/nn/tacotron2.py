@@ -280,7 +280,12 @@ class Decoder(nn.Module):
             fed = self.prenet(
                 torch.cat([go[:, None], targets[:, :-1]], 1), prenet_dropout, generator
             )
-        outputs, alignments = [], []
+        outputs: list[Tensor] = []
+        alignments: list[Tensor] = []
+        # Without autograd, frames go into one preallocated tensor: thousands of small
+        # long-lived tensors between the steps' large temporaries fragment the allocator's heap
+        # (gigabytes over a 10-minute clip).
+        buffer = None if torch.is_grad_enabled() else memory.new_empty(batch, steps, self.out_dim)
         previous = go
         for t in range(steps):
             if targets is not None and (
@@ -292,7 +297,11 @@ class Decoder(nn.Module):
             else:
                 frame = self.prenet(previous, prenet_dropout, generator)
             previous, weights, state = self.step(frame, memory, processed, state, t, lengths)
-            outputs.append(previous)
+            if buffer is None:
+                outputs.append(previous)
+            else:
+                buffer[:, t] = previous
             if keep_alignments:
                 alignments.append(weights)
-        return torch.stack(outputs, 1), torch.stack(alignments, 1) if keep_alignments else None
+        decoded = torch.stack(outputs, 1) if buffer is None else buffer
+        return decoded, torch.stack(alignments, 1) if keep_alignments else None
