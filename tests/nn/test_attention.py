@@ -11,7 +11,7 @@ Q, D = 12, 10
 def make(name):
     cls = ATTENTIONS.get(name)
     kwargs = {"attention_dim": 8}
-    if name != "content":
+    if name not in ("content", "stepwise_monotonic"):
         kwargs["n_filters"] = 4
     if name == "locality_constrained":
         kwargs["window"] = 5
@@ -29,10 +29,11 @@ def run(att, memory, lengths, steps, queries):
     return torch.stack(contexts, 1), torch.stack(weights, 1)
 
 
+@pytest.mark.parametrize("training", [True, False], ids=["train", "eval"])
 @pytest.mark.parametrize("name", ATTENTIONS.names())
-def test_contract(name):
+def test_contract(name, training):
     torch.manual_seed(0)
-    att = make(name)
+    att = make(name).train(training)
     batch, frames = 3, 17
     memory = torch.randn(batch, frames, D, dtype=torch.float64)
     queries = torch.randn(batch, frames, Q, dtype=torch.float64, requires_grad=True)
@@ -50,6 +51,8 @@ def test_contract(name):
         )
         torch.testing.assert_close(alone_c[0], contexts[b], atol=1e-10, rtol=0)
         torch.testing.assert_close(alone_w[0], weights[b, :, :n], atol=1e-10, rtol=0)
+    if name == "stepwise_monotonic" and not training:
+        return  # hard alignments: no gradient, by design
     (contexts.sum() + (weights * torch.arange(frames)).sum()).backward()
     assert all(p.grad is not None and p.grad.abs().sum() > 0 for p in att.parameters())
     assert queries.grad.abs().sum() > 0
@@ -83,3 +86,20 @@ def test_sliced_window_equals_the_masked_full_length_computation(window):
         c2, w2, masked = ContentAttention.forward(att, query, memory, processed, masked, t, lengths)
         torch.testing.assert_close(c1, c2, atol=1e-6, rtol=0)
         torch.testing.assert_close(w1, w2, atol=1e-6, rtol=0)
+
+
+@pytest.mark.parametrize("training", [True, False], ids=["train", "eval"])
+@pytest.mark.parametrize("name", ["forward", "stepwise_monotonic"])
+def test_monotonic_variants_never_move_back_or_skip(name, training):
+    torch.manual_seed(2)
+    att = make(name).train(training)
+    memory = torch.randn(2, 25, D, dtype=torch.float64)
+    lengths = torch.tensor([25, 10])
+    _, weights = run(att, memory, lengths, 25, torch.randn(2, 25, Q, dtype=torch.float64))
+    positions = torch.arange(25).expand_as(weights)
+    support = weights > 1e-12
+    first = torch.where(support, positions, 99).amin(-1)
+    last = torch.where(support, positions, -1).amax(-1)
+    assert (first[:, 1:] >= first[:, :-1]).all()  # nothing moves back
+    assert (last[:, 1:] - last[:, :-1] <= 1).all()  # nothing skips ahead
+    assert (last[:, 0] <= 1).all()  # they start on the first frame

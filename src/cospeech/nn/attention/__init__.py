@@ -1,6 +1,7 @@
 """Attention variants for the decoder; add one by subclassing :class:`Attention` and registering it.
 
-Registered: ``content``, ``location_sensitive``, ``locality_constrained`` (the preset).
+Registered: ``content``, ``location_sensitive``, ``locality_constrained`` (the preset),
+``forward``, ``stepwise_monotonic``.
 """
 
 from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
@@ -9,13 +10,16 @@ from cospeech.nn.attention.location import (
     LocalityConstrainedAttention,
     LocationSensitiveAttention,
 )
+from cospeech.nn.attention.monotonic import ForwardAttention, StepwiseMonotonicAttention
 
 __all__ = [
     "ATTENTIONS",
     "Attention",
     "AttentionState",
     "ContentAttention",
+    "ForwardAttention",
     "LocalityConstrainedAttention",
     "LocationSensitiveAttention",
+    "StepwiseMonotonicAttention",
     "length_mask",
 ]

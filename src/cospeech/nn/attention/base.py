@@ -19,10 +19,12 @@ class AttentionState(NamedTuple):
     Args:
         weights: ``(B, T_in)`` the previous step's attention weights.
         cumulative: ``(B, T_in)`` their running sum.
+        extra: A variant's own state (e.g. forward attention's transition probability), or None.
     """
 
     weights: Tensor
     cumulative: Tensor
+    extra: Tensor | None = None
 
 
 def length_mask(lengths: Tensor, max_len: int) -> Tensor:
