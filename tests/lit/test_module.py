@@ -33,3 +33,54 @@ def test_fit_validate_predict_and_rebuild_from_checkpoint(cache, tmp_path):
     rebuilt = GestureModule.load_from_checkpoint(checkpoint, weights_only=False)
     for a, b in zip(module.parameters(), rebuilt.parameters(), strict=True):
         torch.testing.assert_close(a, b)
+
+
+class ImageLogger(lightning.pytorch.loggers.Logger):
+    """Records what TensorBoard's add_image would get."""
+
+    def __init__(self):
+        super().__init__()
+        self.images = []
+
+    @property
+    def name(self):
+        return "images"
+
+    @property
+    def version(self):
+        return 0
+
+    @property
+    def experiment(self):
+        return self
+
+    def add_image(self, tag, image, step):
+        self.images.append((tag, image, step))
+
+    def log_metrics(self, metrics, step=None):
+        pass
+
+    def log_hyperparams(self, params, *args, **kwargs):
+        pass
+
+
+def test_validation_logs_the_alignment_image(cache, tmp_path):
+    config = to_container(load_config("tiny"))
+    dm = GestureDataModule(
+        cache, batch_size=2, crop_frames=30, crops_per_epoch=2, eval_batch_size=2
+    )
+    logger = ImageLogger()
+    trainer = lightning.Trainer(
+        max_steps=1,
+        logger=logger,
+        enable_checkpointing=False,
+        enable_progress_bar=False,
+        enable_model_summary=False,
+        limit_val_batches=1,
+        num_sanity_val_steps=0,
+        default_root_dir=tmp_path,
+    )
+    trainer.fit(GestureModule(model=config["model"]), dm)
+    tag, image, _ = logger.images[0]
+    assert tag == "val/alignment" and image.shape == (1, 599, 599)
+    assert image.min() >= 0 and image.max() == 1

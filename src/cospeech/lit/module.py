@@ -83,7 +83,7 @@ class GestureModule(lightning.LightningModule):
         """Inverse of :meth:`to_model_space`."""
         return values * self.motion_std + self.motion_mean if self.normalize_motion else values
 
-    def _loss(self, batch: GestureBatch, stage: str) -> Tensor:
+    def _loss(self, batch: GestureBatch, stage: str, return_output: bool = False) -> Any:
         if batch.motion is None:
             raise ValueError(f"{stage} batches need motion targets")
         target = self.to_model_space(batch.motion)
@@ -93,13 +93,32 @@ class GestureModule(lightning.LightningModule):
         self.log(f"{stage}/loss", total, prog_bar=True, batch_size=size)
         for name, value in parts.items():
             self.log(f"{stage}/{name}", value, batch_size=size)
-        return total
+        return (total, output) if return_output else total
 
     def training_step(self, batch: GestureBatch, batch_index: int) -> Tensor:  # noqa: D102
         return self._loss(batch, "train")
 
-    def validation_step(self, batch: GestureBatch, batch_index: int) -> Tensor:  # noqa: D102
-        return self._loss(batch, "val")
+    def validation_step(self, batch: GestureBatch, batch_index: int) -> Tensor:
+        """Teacher-forced loss; the first batch's first alignment is logged as an image."""
+        loss, output = self._loss(batch, "val", return_output=True)
+        if batch_index == 0 and output.alignments is not None:
+            n = int(batch.lengths[0])
+            self.log_alignment(output.alignments[0, :n, :n])
+        return loss
+
+    def log_alignment(self, alignment: Tensor) -> None:
+        """Logs ``(T_out, T_in)`` attention weights as an image (decoder steps down the rows).
+
+        Uses the logger's image call where it has one (TensorBoard's ``add_image``, Weights &
+        Biases' ``log_image``); other loggers are left alone.
+        """
+        image = (alignment / alignment.max().clamp_min(1e-12)).detach().float().cpu()
+        for logger in self.loggers:
+            add_image = getattr(getattr(logger, "experiment", None), "add_image", None)
+            if add_image is not None:
+                add_image("val/alignment", image[None], self.global_step)
+            elif hasattr(logger, "log_image"):
+                logger.log_image(key="val/alignment", images=[image.numpy()], step=self.global_step)
 
     def predict_step(self, batch: GestureBatch, batch_index: int) -> list[Tensor]:
         """Free-running motion of each clip, ``(its frames, C)``."""
