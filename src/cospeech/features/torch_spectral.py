@@ -11,6 +11,7 @@ the quietest bands, where the log magnifies rounding), MFCC within 1e-3
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Sequence
 from functools import lru_cache
 from typing import Any
@@ -64,9 +65,9 @@ class _TorchSpectral(FeatureExtractor):
         basis = torch.from_numpy(_mel_basis(sample_rate, self.n_fft, self.n_mels)).to(audio.device)
         return torch.matmul(basis, spectrum.abs() ** 2)
 
+    @abstractmethod
     def finish(self, power: torch.Tensor) -> torch.Tensor:
         """``(B, n_mels, frames)`` mel power -> ``(B, frames, dim)`` features."""
-        raise NotImplementedError
 
     def extract(self, clip: Clip) -> NDArray[np.floating[Any]]:
         return self.extract_batch([clip])[0]

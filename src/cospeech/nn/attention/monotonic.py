@@ -6,8 +6,8 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
-from cospeech.nn.attention.location import LocationSensitiveAttention
+from cospeech.nn.attention.base import ATTENTIONS, AttentionState, length_mask
+from cospeech.nn.attention.location import ContentAttention, LocationSensitiveAttention
 
 __all__ = ["ForwardAttention", "StepwiseMonotonicAttention"]
 
@@ -77,7 +77,7 @@ class ForwardAttention(LocationSensitiveAttention):
 
 
 @ATTENTIONS.register("stepwise_monotonic")
-class StepwiseMonotonicAttention(Attention):
+class StepwiseMonotonicAttention(ContentAttention):
     """Stepwise monotonic attention (He, Deng & He, 2019).
 
     At each step the alignment stays on its frame with probability ``p = sigmoid(energy)`` or
@@ -101,15 +101,9 @@ class StepwiseMonotonicAttention(Attention):
         noise_std: float = 0.0,
         initial_bias: float = -1.0,
     ) -> None:
-        super().__init__()
-        self.query = nn.Linear(query_dim, attention_dim, bias=False)
-        self.memory = nn.Linear(memory_dim, attention_dim, bias=False)
-        self.v = nn.Linear(attention_dim, 1, bias=False)
+        super().__init__(query_dim, memory_dim, attention_dim)
         self.bias = nn.Parameter(torch.tensor(float(initial_bias)))
         self.noise_std = noise_std
-
-    def process_memory(self, memory: Tensor) -> Tensor:  # noqa: D102
-        return self.memory(memory)
 
     def init_state(self, memory: Tensor, lengths: Tensor) -> AttentionState:  # noqa: D102
         first = _first_frame(memory)
