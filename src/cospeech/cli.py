@@ -12,9 +12,16 @@ from cospeech.errors import CospeechError
 
 def _registries() -> dict[str, object]:
     from cospeech.features import FEATURES
+    from cospeech.losses import LOSSES
     from cospeech.motion.representations import REPRESENTATIONS
+    from cospeech.nn.attention import ATTENTIONS
 
-    return {"feature": FEATURES, "representation": REPRESENTATIONS}
+    return {
+        "attention": ATTENTIONS,
+        "feature": FEATURES,
+        "loss": LOSSES,
+        "representation": REPRESENTATIONS,
+    }
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
