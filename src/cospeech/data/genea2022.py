@@ -13,9 +13,7 @@ from os import PathLike
 from pathlib import Path
 
 from cospeech.data.clip import SAMPLE_RATE, Clip
-from cospeech.data.transcript import read_transcript
 from cospeech.errors import MetadataError
-from cospeech.motion import read_bvh
 
 __all__ = ["ClipEntry", "Genea2022Dataset", "read_metadata"]
 
@@ -44,17 +42,8 @@ class ClipEntry:
 
     def load(self, sample_rate: int | None = SAMPLE_RATE, motion: bool = True) -> Clip:
         """The clip, with its motion when it has one and ``motion`` is set."""
-        from cospeech.data.clip import load_audio
-
-        audio, rate = load_audio(self.wav, sample_rate)
-        return Clip(
-            audio=audio,
-            sample_rate=rate,
-            words=None if self.tsv is None else read_transcript(self.tsv),
-            speaker=self.speaker,
-            motion=read_bvh(self.bvh) if motion and self.bvh is not None else None,
-            name=self.name,
-        )
+        bvh = self.bvh if motion else None
+        return Clip.from_files(self.wav, self.tsv, self.speaker, bvh, sample_rate)
 
 
 def read_metadata(

@@ -10,7 +10,7 @@ from torch import Tensor
 
 from cospeech.data.datamodule import GestureBatch
 from cospeech.losses import WeightedSum, preset_loss
-from cospeech.models import Tacotron2Gesture
+from cospeech.models import GestureOutput, Tacotron2Gesture
 
 __all__ = ["GestureModule"]
 
@@ -83,7 +83,7 @@ class GestureModule(lightning.LightningModule):
         """Inverse of :meth:`to_model_space`."""
         return values * self.motion_std + self.motion_mean if self.normalize_motion else values
 
-    def _loss(self, batch: GestureBatch, stage: str, return_output: bool = False) -> Any:
+    def _loss(self, batch: GestureBatch, stage: str) -> tuple[Tensor, GestureOutput]:
         if batch.motion is None:
             raise ValueError(f"{stage} batches need motion targets")
         target = self.to_model_space(batch.motion)
@@ -93,14 +93,14 @@ class GestureModule(lightning.LightningModule):
         self.log(f"{stage}/loss", total, prog_bar=True, batch_size=size)
         for name, value in parts.items():
             self.log(f"{stage}/{name}", value, batch_size=size)
-        return (total, output) if return_output else total
+        return total, output
 
     def training_step(self, batch: GestureBatch, batch_index: int) -> Tensor:  # noqa: D102
-        return self._loss(batch, "train")
+        return self._loss(batch, "train")[0]
 
     def validation_step(self, batch: GestureBatch, batch_index: int) -> Tensor:
         """Teacher-forced loss; the first batch's first alignment is logged as an image."""
-        loss, output = self._loss(batch, "val", return_output=True)
+        loss, output = self._loss(batch, "val")
         if batch_index == 0 and output.alignments is not None:
             n = int(batch.lengths[0])
             self.log_alignment(output.alignments[0, :n, :n])

@@ -41,10 +41,8 @@ class WeightedSum(nn.Module):
         parts: dict[str, Tensor] = {}
         for name, term in self.terms.items():
             assert isinstance(term, LossTerm)
-            value = sum(
-                (term(getattr(output, o), target, lengths) for o in term.outputs), torch.zeros(())
-            )
-            parts[name] = term.weight * value
+            values = [term(getattr(output, o), target, lengths) for o in term.outputs]
+            parts[name] = term.weight * torch.stack(values).sum()
         total = torch.stack(list(parts.values())).sum()
         return total, parts
 
