@@ -64,3 +64,17 @@ def test_registry_error_is_a_config_error_and_reads_cleanly():
     err = RegistryError("unknown widget 'x'")
     assert isinstance(err, ConfigError) and isinstance(err, KeyError)
     assert str(err) == "unknown widget 'x'"
+
+
+def test_registered_only_refuses_imports_but_accepts_registered_paths():
+    from cospeech.nn.attention import ATTENTIONS, LocationSensitiveAttention
+    from cospeech.registry import registered_only
+
+    path = f"{LocationSensitiveAttention.__module__}.{LocationSensitiveAttention.__qualname__}"
+    with registered_only():
+        assert ATTENTIONS.get("location_sensitive") is LocationSensitiveAttention
+        assert ATTENTIONS.get(path) is LocationSensitiveAttention
+        for name in ("os.system", "collections.OrderedDict", "json.JSONDecoder"):
+            with pytest.raises(RegistryError, match="not registered"):
+                ATTENTIONS.get(name)
+    assert ATTENTIONS.get(path) is LocationSensitiveAttention  # outside the block as before

@@ -5,9 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from cospeech import __version__
 from cospeech.errors import CospeechError
+
+if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
+    from cospeech.generate import GenerationInput
 
 
 def _registries() -> dict[str, object]:
@@ -73,6 +78,72 @@ def _cmd_synthetic(args: argparse.Namespace) -> int:
     return 0
 
 
+def _generation_inputs(args: argparse.Namespace) -> tuple[list[GenerationInput], bool]:
+    """The clips a ``generate`` call names, and whether the output is a folder."""
+    from cospeech.data.genea2022 import Genea2022Dataset
+    from cospeech.errors import ConfigError, InputFileError
+    from cospeech.generate import GenerationInput
+
+    if args.data is not None:
+        entries, problems = Genea2022Dataset(args.data).entries(args.split)
+        for problem in problems:
+            print(f"cospeech: warning: {problem}", file=sys.stderr)
+        if not entries:
+            raise ConfigError(f"{args.data}: no clips in split {args.split!r}")
+        return [GenerationInput(e.wav, e.tsv, e.speaker, e.name) for e in entries], True
+    if args.wav is None:
+        raise ConfigError("generate: give --wav (a file or a folder) or --data with --split")
+    wav = Path(args.wav)
+    if wav.is_dir():
+        wavs = sorted(wav.glob("*.wav"))
+        if not wavs:
+            raise InputFileError("no .wav files in this folder", wav)
+        tsv_dir = None if args.tsv is None else Path(args.tsv)
+        items = []
+        for w in wavs:
+            tsv = None if tsv_dir is None else tsv_dir / f"{w.stem}.tsv"
+            items.append(GenerationInput(w, tsv if tsv and tsv.is_file() else None, args.speaker))
+        return items, True
+    if not wav.is_file():
+        raise InputFileError("audio file not found", wav)
+    return [GenerationInput(wav, args.tsv, args.speaker)], False
+
+
+def _cmd_generate(args: argparse.Namespace) -> int:
+    from cospeech.generate import Generator
+
+    items, folder = _generation_inputs(args)
+    generator = Generator.from_checkpoint(
+        args.checkpoint,
+        word_vectors=args.word_vectors,
+        device=args.device,
+        batch_size=args.batch_size,
+        prenet_dropout=False if args.no_dropout else None,
+        seed=args.seed,
+        smoothing=None if args.no_smoothing else (9, 3),
+    )
+    if folder:
+        written = generator.generate_to_folder(items, args.out, progress=not args.quiet)
+        skipped = len(items) - len(written)
+        note = f" ({skipped} already there, skipped)" if skipped else ""
+        print(f"wrote {len(written)} BVH file(s) to {args.out}{note}")
+        return 0
+    motion = generator.generate_many(items)[0]
+    out = Path(args.out)
+    if out.is_dir():
+        out = out / f"{items[0].label}.bvh"
+    motion.to_bvh(out)
+    print(f"wrote {out}: {motion.n_frames} frames ({motion.duration:.2f} s)")
+    return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from cospeech.demo import run_demo
+
+    run_demo(args.out, steps=args.steps, progress=not args.quiet)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``cospeech`` command."""
     parser = argparse.ArgumentParser(
@@ -82,6 +153,50 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"cospeech {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of input errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    p = sub.add_parser(
+        "demo",
+        help="train the tiny recipe on a synthetic corpus and generate BVH (no data needed)",
+        description="The built-in default job: writes a small synthetic corpus, preprocesses "
+        "it, trains the tiny recipe on the CPU for a few minutes, generates BVH for a held-out "
+        "clip and compares the held-out error with the mean pose's.",
+    )
+    p.add_argument("--out", default="cospeech-demo", help="output folder (default: %(default)s)")
+    p.add_argument("--steps", type=int, default=None, help="training steps (default: the recipe's)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_cmd_demo)
+    for name, what in (
+        ("fit", "train a model (LightningCLI; e.g. --config genea2022_fsh --data.root DIR)"),
+        ("validate", "validation loss of a checkpoint (LightningCLI)"),
+        ("test", "test loss of a checkpoint (LightningCLI)"),
+        ("predict", "run the model over the test split (LightningCLI)"),
+    ):
+        sub.add_parser(name, help=what, add_help=False)
+    p = sub.add_parser(
+        "generate",
+        help="generate BVH from speech with a trained checkpoint",
+        description="Generates motion for speech with a checkpoint of `cospeech fit`, which "
+        "carries everything needed (features, statistics, representation, skeleton). One clip: "
+        "--wav a.wav [--tsv a.tsv] [--speaker N] -o a.bvh. Many, batched: --wav DIR [--tsv DIR] "
+        "-o OUTDIR, or --data ROOT --split tst -o OUTDIR (GENEA 2022 layout, speakers from its "
+        "metadata). Files already in OUTDIR are skipped, so a rerun finishes an interrupted run.",
+    )
+    p.add_argument("--checkpoint", required=True, help="the .ckpt file")
+    p.add_argument("--wav", help="speech audio file, or a folder of .wav files")
+    p.add_argument("--tsv", help="its transcript (file, or folder of .tsv with the same stems)")
+    p.add_argument("--speaker", type=int, help="zero-based speaker index (default: none)")
+    p.add_argument("--data", help="a GENEA 2022-layout dataset root instead of --wav")
+    p.add_argument("--split", default="tst", help="its split (default: %(default)s)")
+    p.add_argument("-o", "--out", required=True, help="output .bvh file, or folder")
+    p.add_argument("--word-vectors", help="the .vec/.bin file, if the checkpoint only names it")
+    p.add_argument("--device", default="cpu", help="torch device (default: %(default)s)")
+    p.add_argument("--batch-size", type=int, default=16, help="clips decoded together")
+    p.add_argument("--seed", type=int, default=0, help="seed of the inference-time dropout")
+    p.add_argument(
+        "--no-dropout", action="store_true", help="turn the prenets' inference dropout off"
+    )
+    p.add_argument("--no-smoothing", action="store_true", help="skip Savitzky-Golay smoothing")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_generate)
     p = sub.add_parser("list", help="list the registered parts of each kind")
     p.add_argument("kind", nargs="?", choices=sorted(_registries()), help="only this kind")
     p.set_defaults(func=_cmd_list)
@@ -124,6 +239,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in ("fit", "validate", "test", "predict"):
+        return _lightning(argv)
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
@@ -136,6 +254,21 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"cospeech: error: {exc}", file=sys.stderr)
         return 1
+
+
+def _lightning(argv: list[str]) -> int:
+    debug = "--debug" in argv
+    argv = [a for a in argv if a != "--debug"]
+    try:
+        from cospeech.lit.cli import run_lightning_cli
+
+        run_lightning_cli(argv)
+    except CospeechError as exc:
+        if debug:
+            raise
+        print(f"cospeech {argv[0]}: error: {exc}", file=sys.stderr)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":

@@ -28,7 +28,14 @@ from cospeech.registry import Registry
 
 T = TypeVar("T")
 
-__all__ = ["instantiate", "load_config", "recipe_names", "resolve_recipe", "to_container"]
+__all__ = [
+    "instantiate",
+    "load_config",
+    "recipe_names",
+    "recipe_section",
+    "resolve_recipe",
+    "to_container",
+]
 
 
 def recipe_names() -> list[str]:
@@ -91,6 +98,26 @@ def load_config(
         raise ConfigError(f"cannot merge config: {exc}") from exc
     assert isinstance(merged, DictConfig)
     return merged
+
+
+def recipe_section(recipe: Any, name: str) -> Any:
+    """A data section of a recipe (``features``, ``representation``) as plain containers.
+
+    Recipes are LightningCLI configs, where these sit under ``data`` (the DataModule's
+    arguments); a bare mapping with the section at the top level is accepted too.
+
+    Raises:
+        ConfigError: If the recipe has no such section.
+    """
+    recipe = to_container(recipe)
+    if isinstance(recipe, dict):
+        data = recipe.get("data")
+        if isinstance(data, dict) and isinstance(data.get("init_args"), dict):
+            data = data["init_args"]
+        for place in (data, recipe):
+            if isinstance(place, dict) and place.get(name) is not None:
+                return place[name]
+    raise ConfigError(f"the recipe has no '{name}' section (expected data.{name})")
 
 
 def to_container(node: Any) -> Any:

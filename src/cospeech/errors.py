@@ -41,6 +41,9 @@ class InputFileError(CospeechError, ValueError):
         self.message = message
         self.path = None if path is None else str(path)
         self.line = line
+        if self.path is None and line is None:
+            super().__init__(message)
+            return
         where = self.path if self.path is not None else "<input>"
         if line is not None:
             where = f"{where}, line {line}"
@@ -61,6 +64,10 @@ class AudioError(InputFileError):
 
 class MetadataError(InputFileError):
     """A dataset metadata file is malformed."""
+
+
+class CheckpointError(InputFileError):
+    """A checkpoint is unreadable, incomplete, or names parts that are not registered."""
 
 
 class MotionError(CospeechError, ValueError):

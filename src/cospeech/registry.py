@@ -19,6 +19,8 @@ from __future__ import annotations
 import importlib
 import re
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from typing import Generic, TypeVar
 
 from cospeech.errors import RegistryError
@@ -26,6 +28,25 @@ from cospeech.errors import RegistryError
 T = TypeVar("T")
 
 _ALIAS = re.compile(r"^[a-z][a-z0-9_]*$")
+
+# Set while building parts from an untrusted source (a checkpoint's embedded config): a dotted
+# path then resolves only to a class already registered, so no module is ever imported from it.
+_REGISTERED_ONLY: ContextVar[bool] = ContextVar("cospeech_registered_only", default=False)
+
+
+@contextmanager
+def registered_only() -> Iterator[None]:
+    """Within the block, every :meth:`Registry.get` resolves registered classes only.
+
+    Used when a config comes from a file that may not be trusted (a checkpoint): a
+    ``class_path`` such as ``os.system`` or any unregistered class is refused instead of being
+    imported. A user's own part is accepted once the module registering it is imported.
+    """
+    token = _REGISTERED_ONLY.set(True)
+    try:
+        yield
+    finally:
+        _REGISTERED_ONLY.reset(token)
 
 
 class Registry(Generic[T]):
@@ -74,6 +95,15 @@ class Registry(Generic[T]):
         """
         if name in self._classes:
             return self._classes[name]
+        if _REGISTERED_ONLY.get():
+            for cls in self._classes.values():
+                if f"{cls.__module__}.{cls.__qualname__}" == name:
+                    return cls
+            raise RegistryError(
+                f"{self.kind} {name!r} is not registered, and this config comes from a file, "
+                f"so nothing is imported for it; registered: {', '.join(self.names()) or 'none'}"
+                " (import the module that registers your own part first)"
+            )
         if "." not in name:
             raise RegistryError(
                 f"unknown {self.kind} {name!r}; registered: {', '.join(self.names()) or 'none'}"

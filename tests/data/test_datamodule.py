@@ -22,7 +22,14 @@ def test_batches(cache):
     test = next(iter(dm.predict_dataloader()))
     assert test.motion is None and test.names == ["tst_synthetic_000"]
     # an epoch covers the training frames about once (8 clips x 599 / 120 crops)
-    assert len(dm.train_dataloader().dataset) == 8 * 599 // 120
+    loader = dm.train_dataloader()
+    assert len(loader.sampler) == 8 * 599 // 120
+    # the dataset is every crop position: 8 clips x (599 - 120 + 1) starts
+    assert len(loader.dataset) == 8 * 480
+    name, features, motion = loader.dataset[480 + 5]
+    clip = next(c for c in dm._split_clips(dm.train_splits) if c.name == name)
+    np.testing.assert_array_equal(features, clip.features[5:125])
+    np.testing.assert_array_equal(motion, clip.motion[5:125])
 
 
 def test_same_seed_same_crops(cache):

@@ -116,3 +116,15 @@ def test_recipe_names_unknown_extractor(tmp_path):
     (tmp_path / "r.yaml").write_text("features:\n  extractors:\n    - class_path: nope\n")
     with pytest.raises(Exception, match="unknown feature extractor 'nope'"):
         FeaturePipeline.from_recipe(tmp_path / "r.yaml")
+
+
+def test_without_a_transcript_silence_comes_from_the_audio_energy():
+    rate = 44100
+    audio = np.zeros(2 * rate, dtype=np.float32)
+    audio[rate // 2 : rate] = 0.5 * np.sin(np.arange(rate // 2) * 2 * np.pi * 200 / rate)
+    with pytest.warns(UserWarning, match="no transcript.*audio energy"):
+        out = TranscriptExtractor(dim=4)(Clip(audio, rate, name="untranscribed"))
+    silence = out[:, -1]
+    # frames 15..29 hold the tone (0.5 s .. 1.0 s); the rest is silent
+    assert not silence[16:29].any() and silence[:14].all() and silence[31:].all()
+    assert not out[:, :-1].any()

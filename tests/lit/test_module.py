@@ -12,7 +12,7 @@ def test_fit_validate_predict_and_rebuild_from_checkpoint(cache, tmp_path):
     dm = GestureDataModule(
         cache, batch_size=4, crop_frames=40, crops_per_epoch=8, eval_batch_size=2
     )
-    module = GestureModule(model=config["model"], lr=1e-3)
+    module = GestureModule(network=config["model"]["network"], lr=1e-3)
     trainer = lightning.Trainer(
         max_steps=3,
         logger=False,
@@ -80,7 +80,7 @@ def test_validation_logs_the_alignment_image(cache, tmp_path):
         num_sanity_val_steps=0,
         default_root_dir=tmp_path,
     )
-    trainer.fit(GestureModule(model=config["model"]), dm)
+    trainer.fit(GestureModule(network=config["model"]["network"]), dm)
     tag, image, _ = logger.images[0]
     assert tag == "val/alignment" and image.shape == (1, 599, 599)
     assert image.min() >= 0 and image.max() == 1

@@ -15,7 +15,7 @@ def test_tiny_model_beats_the_mean_pose(cache):
     dm = GestureDataModule(
         cache, batch_size=8, crop_frames=60, train_splits=["trn"], val_splits=["val"]
     )
-    module = GestureModule(model=config["model"], lr=3e-3, normalize_motion=True)
+    module = GestureModule(network=config["model"]["network"], lr=3e-3, normalize_motion=True)
     trainer = lightning.Trainer(
         max_steps=80,
         logger=False,

@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 import torch
 
-from cospeech.models.reference import ReferenceCheckpointError, from_reference_checkpoint
+from cospeech.models import Tacotron2Gesture
+from cospeech.models.reference import (
+    ReferenceCheckpointError,
+    SeedPaddingTacotron2Gesture,
+    from_reference_checkpoint,
+)
 
 FIXTURE = Path(__file__).parent.parent / "data" / "tacotron2_small_parity.npz"
 
@@ -25,15 +30,25 @@ def state(fixture):
     }
 
 
-@pytest.fixture(scope="module")
-def model(state):
+def load(state, model_class):
     # The fixture was recorded with every dropout off and BatchNorm in eval mode.
     return from_reference_checkpoint(
         {"state_dict": state},
+        model_class=model_class,
         inference_prenet_dropout=False,
         p_attention_dropout=0.0,
         p_decoder_dropout=0.0,
     ).eval()
+
+
+@pytest.fixture(scope="module")
+def model(state):
+    return load(state, SeedPaddingTacotron2Gesture)
+
+
+@pytest.fixture(scope="module")
+def default_model(state):
+    return load(state, Tacotron2Gesture)
 
 
 def channels_last(array):
@@ -62,6 +77,23 @@ def test_teacher_forced_pass_matches(model, fixture):
     # The fixture's tf_postnet_out is (2, 57, 90), not this 78-channel model's output (see
     # tests/data/README.md); the free-running test checks the postnet.
     assert fixture["tf_postnet_out"].shape != tuple(out.postnet.transpose(1, 2).shape)
+
+
+def test_default_model_equals_the_seed_unpadded_and_is_batch_invariant(default_model, fixture):
+    # cospeech zeroes padding before convolutions: the full-length item is the seed's, and the
+    # padded item equals itself run alone (the seed's padded item leaks its padding).
+    inputs, targets = channels_last(fixture["inputs"]), channels_last(fixture["targets"])
+    lengths = torch.from_numpy(fixture["lengths"])
+    with torch.no_grad():
+        out = default_model(inputs, lengths, targets)
+        n = int(lengths[1])
+        alone = default_model(inputs[1:, :n], lengths[1:], targets[1:, :n])
+    full = int(lengths.argmax())
+    np.testing.assert_allclose(
+        out.decoder[full].T.numpy(), fixture["tf_decoder_out"][full], atol=1e-5
+    )
+    np.testing.assert_allclose(out.decoder[1, :n], alone.decoder[0], atol=1e-5)
+    np.testing.assert_allclose(out.postnet[1, :n], alone.postnet[0], atol=1e-5)
 
 
 def test_free_running_generation_matches(model, fixture):

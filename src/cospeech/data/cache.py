@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.atomic import TEMPORARY_GLOB, atomic_path
-from cospeech.config import instantiate, load_config, to_container
+from cospeech.config import instantiate, load_config, recipe_section
 from cospeech.data.clip import FPS, SAMPLE_RATE
 from cospeech.data.genea2022 import ClipEntry, Genea2022Dataset
 from cospeech.errors import ConfigError, CospeechError, InputFileError
@@ -63,10 +63,8 @@ class PreprocessSummary:
 
 
 def _spec(recipe: Any, word_vectors: str | PathLike[str] | None) -> dict[str, Any]:
-    features = to_container(recipe.get("features"))
-    representation = to_container(recipe.get("representation"))
-    if features is None or representation is None:
-        raise ConfigError("the recipe needs 'features' and 'representation' sections")
+    features = recipe_section(recipe, "features")
+    representation = recipe_section(recipe, "representation")
     wv = None
     if word_vectors is not None:
         if not Path(word_vectors).is_file():
@@ -157,7 +155,7 @@ def _cached_hash(path: Path) -> str | None:
 def preprocess(
     root: str | PathLike[str],
     cache: str | PathLike[str],
-    recipe: str | PathLike[str] = "genea2022_fsh",
+    recipe: str | PathLike[str] | dict[str, Any] = "genea2022_fsh",
     word_vectors: str | PathLike[str] | None = None,
     splits: Sequence[str] | None = None,
     train_splits: Sequence[str] = ("trn",),
@@ -170,7 +168,8 @@ def preprocess(
     Args:
         root: The dataset root.
         cache: The cache folder (created).
-        recipe: Recipe name or YAML path with ``features`` and ``representation`` sections.
+        recipe: Recipe name, YAML path or mapping with ``features`` and ``representation``
+            sections (under ``data``, or at the top level).
         word_vectors: The ``.vec``/``.bin`` file for the transcript features.
         splits: Splits to process (default: all with metadata).
         train_splits: Splits the normalisation statistics and fitted pose come from.
@@ -305,6 +304,9 @@ def _write_manifest(
             "slices": {g: [s.start, s.stop] for g, s in pipeline.slices.items()},
             "stats": None if stats is None else stats.to_dict(),
             "train_splits": list(train_splits),
+            "word_vectors_path": None
+            if word_vectors is None
+            else str(Path(word_vectors).resolve()),
             "representation": representation,
             "clips": clips,
             "failed": summary.failed,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from os import PathLike
 from pathlib import Path
 from typing import Any
 
@@ -12,9 +11,10 @@ import lightning
 import numpy as np
 import torch
 from numpy.typing import NDArray
-from torch.utils.data import DataLoader, Dataset
+from torch.utils.data import DataLoader, Dataset, RandomSampler
 
-from cospeech.data.cache import feature_stats, load_manifest
+from cospeech.bundle import bundle_from_manifest
+from cospeech.data.cache import feature_stats, load_manifest, preprocess
 from cospeech.errors import ConfigError
 
 __all__ = ["CachedClip", "GestureBatch", "GestureDataModule", "collate_clips"]
@@ -74,31 +74,32 @@ def collate_clips(
 
 
 class _Crops(Dataset[tuple[str, NDArray[np.float32], NDArray[np.float32] | None]]):
-    """Random fixed-length crops; a clip is drawn with probability proportional to its length.
+    """Every fixed-length crop of the training clips; item ``i`` is the ``i``-th crop start.
 
-    Randomness comes from torch's generator, so ``seed_everything`` and Lightning's worker
-    seeding make epochs reproducible.
+    A clip shorter than the crop is one item (the whole clip). Drawing items uniformly (the
+    loader's :class:`~torch.utils.data.RandomSampler`) draws a clip with probability
+    proportional to its number of crop starts. Because an item is a position, not a random
+    draw, Lightning's distributed sampler gives each process different crops.
     """
 
-    def __init__(self, clips: list[CachedClip], crop: int, length: int) -> None:
+    def __init__(self, clips: list[CachedClip], crop: int) -> None:
         self.clips = [c for c in clips if c.motion is not None]
         if not self.clips:
             raise ConfigError("no training clips with motion in the cache")
-        frames = torch.tensor([len(c.features) for c in self.clips], dtype=torch.float64)
-        self.weights = frames / frames.sum()
         self.crop = crop
-        self.length = length
+        starts = [max(len(c.features) - crop, 0) + 1 for c in self.clips]
+        self.offsets = np.cumsum([0, *starts])
 
     def __len__(self) -> int:
-        return self.length
+        return int(self.offsets[-1])
 
     def __getitem__(
         self, index: int
     ) -> tuple[str, NDArray[np.float32], NDArray[np.float32] | None]:
-        clip = self.clips[int(torch.multinomial(self.weights, 1))]
-        n = len(clip.features)
-        start = int(torch.randint(0, max(n - self.crop, 0) + 1, ()))
-        end = start + min(self.crop, n)
+        k = int(np.searchsorted(self.offsets, index, side="right")) - 1
+        clip = self.clips[k]
+        start = index - int(self.offsets[k])
+        end = start + min(self.crop, len(clip.features))
         assert clip.motion is not None
         return clip.name, clip.features[start:end], clip.motion[start:end]
 
@@ -118,38 +119,61 @@ class _Whole(Dataset[tuple[str, NDArray[np.float32], NDArray[np.float32] | None]
 
 
 class GestureDataModule(lightning.LightningDataModule):
-    """Train/val/test data from a ``cospeech preprocess`` cache.
+    """Train/val/test data from a ``cospeech preprocess`` cache, built on demand.
+
+    Give either a ready ``cache``, or the dataset ``root`` with the recipe's ``features`` and
+    ``representation``: :meth:`prepare_data` then preprocesses the dataset into ``cache``
+    (default ``<root>/.cospeech_cache``), skipping clips already cached with the same spec.
 
     Args:
         cache: The cache folder.
+        root: The dataset (GENEA 2022 layout), preprocessed when given.
+        features: The feature pipeline spec (``{extractors, zero}``), with ``root``.
+        representation: The motion representation spec, with ``root``.
+        word_vectors: The fastText ``.vec``/``.bin`` file of the transcript features.
         batch_size: Training batch size (64 in the preset).
         crop_frames: Training crop length (300 frames in the preset).
         train_splits: Splits trained on (the preset: all of ``trn`` and ``val``, as the seed).
         val_splits: Splits validated on, as whole clips.
         test_splits: Splits for ``test``/``predict``, as whole clips.
+        stats_splits: Splits the feature statistics come from (``trn``, as the seed).
         crops_per_epoch: Training crops per epoch (default: enough to cover the training frames
             once).
         eval_batch_size: Batch size of whole-clip loaders.
         num_workers: DataLoader worker processes.
+        preprocess_workers: Processes for preprocessing (default: up to 4).
         normalize: Apply the cache's training-set feature statistics.
     """
 
     def __init__(
         self,
-        cache: str | PathLike[str],
+        cache: str | None = None,
+        root: str | None = None,
+        features: dict[str, Any] | None = None,
+        representation: dict[str, Any] | str | None = None,
+        word_vectors: str | None = None,
         batch_size: int = 64,
         crop_frames: int = 300,
         train_splits: Sequence[str] = ("trn", "val"),
         val_splits: Sequence[str] = ("val",),
         test_splits: Sequence[str] = ("tst",),
+        stats_splits: Sequence[str] = ("trn",),
         crops_per_epoch: int | None = None,
         eval_batch_size: int = 8,
         num_workers: int = 0,
+        preprocess_workers: int | None = None,
         normalize: bool = True,
     ) -> None:
         super().__init__()
         self.save_hyperparameters()
-        self.cache = Path(cache)
+        if cache is None and root is None:
+            raise ConfigError("data: give 'root' (a dataset to preprocess) or 'cache'")
+        if root is not None and (features is None or representation is None):
+            raise ConfigError("data: preprocessing 'root' needs 'features' and 'representation'")
+        self.root = None if root is None else Path(root)
+        self.cache = Path(cache) if cache is not None else Path(str(root)) / ".cospeech_cache"
+        self.spec = {"features": features, "representation": representation}
+        self.word_vectors = word_vectors
         self.batch_size = batch_size
         self.crop_frames = crop_frames
         self.train_splits, self.val_splits, self.test_splits = (
@@ -157,12 +181,29 @@ class GestureDataModule(lightning.LightningDataModule):
             list(val_splits),
             list(test_splits),
         )
+        self.stats_splits = list(stats_splits)
         self.crops_per_epoch = crops_per_epoch
         self.eval_batch_size = eval_batch_size
         self.num_workers = num_workers
+        self.preprocess_workers = preprocess_workers
         self.normalize = normalize
         self.manifest: dict[str, Any] = {}
         self.clips: dict[str, list[CachedClip]] = {}
+
+    def prepare_data(self) -> None:
+        """Preprocesses ``root`` into the cache (once per node; a rerun only checks)."""
+        if self.root is None:
+            return
+        summary = preprocess(
+            self.root,
+            self.cache,
+            recipe=self.spec,
+            word_vectors=self.word_vectors,
+            train_splits=self.stats_splits,
+            workers=self.preprocess_workers,
+        )
+        if summary.written or summary.failed or summary.problems:
+            print(summary)
 
     def setup(self, stage: str | None = None) -> None:
         """Reads the manifest and loads the clips of every split named in the arguments."""
@@ -182,6 +223,17 @@ class GestureDataModule(lightning.LightningDataModule):
                     features = stats.normalize(features)
                 loaded.append(CachedClip(entry["name"], split, features, motion, entry["speaker"]))
             self.clips[split] = loaded
+
+    def inference_bundle(self) -> dict[str, Any]:
+        """What a checkpoint needs besides weights to generate (see :mod:`cospeech.bundle`)."""
+        if not self.manifest:
+            self.manifest = load_manifest(self.cache)
+        return bundle_from_manifest(self.manifest)
+
+    @property
+    def has_motion(self) -> bool:
+        """Whether the cache holds motion (a representation was fitted)."""
+        return self.manifest.get("representation") is not None
 
     @property
     def feature_dim(self) -> int:
@@ -207,13 +259,19 @@ class GestureDataModule(lightning.LightningDataModule):
     def _split_clips(self, splits: Sequence[str]) -> list[CachedClip]:
         return [c for s in splits for c in self.clips.get(s, [])]
 
-    def train_dataloader(self) -> DataLoader[Any]:  # noqa: D102
+    def train_dataloader(self) -> DataLoader[Any]:
+        """Random crops, drawn with replacement (reproducible under ``seed_everything``)."""
         clips = self._split_clips(self.train_splits)
         frames = sum(len(c.features) for c in clips)
-        length = self.crops_per_epoch or max(1, frames // self.crop_frames)
+        crops = _Crops(clips, self.crop_frames)
         return DataLoader(
-            _Crops(clips, self.crop_frames, length),
+            crops,
             batch_size=self.batch_size,
+            sampler=RandomSampler(
+                crops,
+                replacement=True,
+                num_samples=self.crops_per_epoch or max(1, frames // self.crop_frames),
+            ),
             collate_fn=collate_clips,
             num_workers=self.num_workers,
             persistent_workers=self.num_workers > 0,

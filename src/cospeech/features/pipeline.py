@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cospeech.config import instantiate, load_config, to_container
+from cospeech.config import instantiate, load_config, recipe_section, to_container
 from cospeech.data.clip import Clip
 from cospeech.errors import ConfigError
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
@@ -116,10 +116,9 @@ class FeaturePipeline:
         cls, name_or_path: str | PathLike[str], word_vectors: str | PathLike[str] | None = None
     ) -> FeaturePipeline:
         """The pipeline of a recipe (packaged name or YAML path), with its word vectors file."""
-        recipe = load_config(name_or_path)
-        if "features" not in recipe:
-            raise ConfigError(f"recipe {name_or_path}: no 'features' section")
-        return cls.from_config(recipe.features, word_vectors=word_vectors)
+        return cls.from_config(
+            recipe_section(load_config(name_or_path), "features"), word_vectors=word_vectors
+        )
 
     def extract(self, clip: Clip) -> FeatureMatrix:
         """All features of ``clip``: ``(clip.n_frames, dim)`` float32, not normalised."""

@@ -14,7 +14,7 @@ from cospeech.data.transcript import Word
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
 from cospeech.features.word_vectors import WordVectors
 
-__all__ = ["TranscriptExtractor", "clean_token"]
+__all__ = ["TranscriptExtractor", "clean_token", "quiet_frames"]
 
 _PUNCTUATION = str.maketrans("", "", string.punctuation)
 
@@ -30,6 +30,30 @@ def clean_token(text: str) -> list[str]:
     return word.split(" ") if word else []
 
 
+def quiet_frames(
+    audio: NDArray[np.floating],
+    sample_rate: int,
+    n_frames: int,
+    fps: float = 30.0,
+    threshold_db: float = -35.0,
+) -> NDArray[np.float32]:
+    """1.0 on frames whose RMS energy is ``threshold_db`` or more below the clip's loudest.
+
+    The stand-in for the transcript's silence flag when a clip has no transcript.
+    """
+    hop = sample_rate / fps
+    out = np.ones(n_frames, dtype=np.float32)
+    edges = np.minimum((np.arange(n_frames + 1) * hop).astype(np.int64), len(audio))
+    power = np.square(np.asarray(audio, dtype=np.float64))
+    sums = np.concatenate([[0.0], np.cumsum(power)])[edges]
+    counts = np.maximum(np.diff(edges), 1)
+    rms = np.sqrt(np.diff(sums) / counts)
+    loudest = rms.max(initial=0.0)
+    if loudest > 0:
+        out[20 * np.log10(np.maximum(rms, 1e-12) / loudest) > threshold_db] = 0.0
+    return out
+
+
 @FEATURES.register("transcript")
 class TranscriptExtractor(FeatureExtractor):
     """``dim`` word-vector columns, then a laughter and a silence flag: 302 in the preset.
@@ -38,7 +62,8 @@ class TranscriptExtractor(FeatureExtractor):
     seconds covers frames ``int(start * fps)`` to ``int(end * fps)`` (exclusive) and clears the
     silence flag there; a token of several words shares its frames evenly; a token containing
     ``#`` sets the laughter flag; unknown words leave zeros. Rows past the end of the audio are
-    clipped to it. A clip without a transcript is all silence (``require_transcript=False``).
+    clipped to it. A clip without a transcript gets zero vectors and its silence flag from the
+    audio energy (:func:`quiet_frames`), with a warning, unless ``require_transcript``.
 
     Args:
         word_vectors: A :class:`WordVectors` or the path of a ``.vec``/``.bin`` file; None gives
@@ -76,7 +101,16 @@ class TranscriptExtractor(FeatureExtractor):
     def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
         if clip.words is None and self.require_transcript:
             raise FeatureError(f"clip {clip.name!r} has no transcript")
-        words = clip.words or []
+        if clip.words is None:
+            warnings.warn(
+                f"clip {clip.name!r} has no transcript: word vectors and laughter are zero, "
+                "silence is taken from the audio energy",
+                stacklevel=3,
+            )
+            out = self.features([], clip.n_frames, clip.fps)
+            out[:, -1] = quiet_frames(clip.audio, clip.sample_rate, clip.n_frames, clip.fps)
+            return out
+        words = clip.words
         late = [w for w in words if w.end > clip.duration + 1 / clip.fps]
         if late:
             warnings.warn(

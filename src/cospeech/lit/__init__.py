@@ -1,5 +1,6 @@
-"""Lightning modules and callbacks."""
+"""Lightning modules, the LightningCLI and callbacks."""
 
+from cospeech.lit.callbacks import BVHWriter
 from cospeech.lit.module import GestureModule
 
-__all__ = ["GestureModule"]
+__all__ = ["BVHWriter", "GestureModule"]

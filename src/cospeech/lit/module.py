@@ -8,7 +8,9 @@ import lightning
 import torch
 from torch import Tensor
 
+from cospeech.bundle import BUNDLE_KEY
 from cospeech.data.datamodule import GestureBatch
+from cospeech.errors import ConfigError
 from cospeech.losses import WeightedSum, preset_loss
 from cospeech.models import GestureOutput, Tacotron2Gesture
 
@@ -19,9 +21,13 @@ class GestureModule(lightning.LightningModule):
     """Trains a :class:`~cospeech.models.Tacotron2Gesture` with teacher forcing.
 
     Every argument is plain data, saved as hyper-parameters, so a checkpoint rebuilds the module.
+    When fitted with a :class:`~cospeech.data.GestureDataModule`, the module also takes the
+    data's inference bundle (feature pipeline spec and statistics, word vectors or their
+    reference, representation and skeleton) and saves it in every checkpoint, so that
+    :class:`~cospeech.Generator` needs the checkpoint alone.
 
     Args:
-        model: :class:`Tacotron2Gesture` arguments (``attention`` as a ``{class_path,
+        network: :class:`Tacotron2Gesture` arguments (``attention`` as a ``{class_path,
             init_args}`` spec).
         loss: ``WeightedSum`` terms (specs); default the preset's (eqs. 6-8) with
             ``root_channels`` root-translation channels.
@@ -42,7 +48,7 @@ class GestureModule(lightning.LightningModule):
 
     def __init__(
         self,
-        model: dict[str, Any] | None = None,
+        network: dict[str, Any] | None = None,
         loss: list[dict[str, Any]] | dict[str, dict[str, Any]] | None = None,
         root_channels: int = 3,
         lr: float = 1e-4,
@@ -52,7 +58,7 @@ class GestureModule(lightning.LightningModule):
     ) -> None:
         super().__init__()
         self.save_hyperparameters()
-        self.model = Tacotron2Gesture(**(model or {}))
+        self.model = Tacotron2Gesture(**(network or {}))
         out_dim = self.model.decoder.out_dim
         self.normalize_motion = normalize_motion
         self.register_buffer("motion_mean", torch.zeros(out_dim))
@@ -60,20 +66,51 @@ class GestureModule(lightning.LightningModule):
         self.register_buffer("has_motion_stats", torch.tensor(False))
         self.loss = WeightedSum(loss) if loss is not None else preset_loss(root_channels)
         self.lr, self.weight_decay, self.teacher_forcing = lr, weight_decay, teacher_forcing
+        # Plain data (no tensors but the embedded word vectors), saved in every checkpoint.
+        self.bundle: dict[str, Any] | None = None
+        self.recipe: str | None = None
 
     def setup(self, stage: str) -> None:
-        """Takes the motion statistics from the DataModule when training normalised."""
+        """Checks the data fits the network; takes the bundle and motion statistics from it."""
+        datamodule = getattr(self.trainer, "datamodule", None)
+        if datamodule is not None and hasattr(datamodule, "inference_bundle"):
+            datamodule.setup(stage)
+            self._check_dims(datamodule)
+            if stage == "fit" or self.bundle is None:
+                self.bundle = datamodule.inference_bundle()
         if self.normalize_motion and not bool(self.has_motion_stats) and stage == "fit":
-            datamodule = getattr(self.trainer, "datamodule", None)
             if datamodule is None or not hasattr(datamodule, "motion_stats"):
-                raise ValueError(
+                raise ConfigError(
                     "normalize_motion needs a GestureDataModule to take statistics from"
                 )
-            datamodule.setup(stage)
             mean, std = datamodule.motion_stats()
             self.motion_mean.copy_(torch.as_tensor(mean))
             self.motion_std.copy_(torch.as_tensor(std))
             self.has_motion_stats.fill_(True)
+
+    def _check_dims(self, datamodule: Any) -> None:
+        expected = {"in_dim": datamodule.feature_dim}
+        if datamodule.has_motion:
+            expected["out_dim"] = datamodule.motion_dim
+        actual = {"in_dim": self.model.encoder.in_dim, "out_dim": self.model.decoder.out_dim}
+        for name, value in expected.items():
+            if actual[name] != value:
+                raise ConfigError(
+                    f"model.network.{name} is {actual[name]} but the data has {value} "
+                    f"{'feature' if name == 'in_dim' else 'motion'} channels "
+                    f"(cache {datamodule.cache}); set model.network.{name}: {value}"
+                )
+
+    def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:
+        """Adds the inference bundle and the recipe, so the checkpoint generates on its own."""
+        if self.bundle is not None:
+            checkpoint[BUNDLE_KEY] = {**self.bundle, "recipe": self.recipe}
+
+    def on_load_checkpoint(self, checkpoint: dict[str, Any]) -> None:  # noqa: D102
+        bundle = checkpoint.get(BUNDLE_KEY)
+        if bundle is not None:
+            self.bundle = {k: v for k, v in bundle.items() if k != "recipe"}
+            self.recipe = bundle.get("recipe")
 
     def to_model_space(self, motion: Tensor) -> Tensor:
         """Motion -> what the network predicts (z-scored when ``normalize_motion``)."""
@@ -90,9 +127,10 @@ class GestureModule(lightning.LightningModule):
         output = self.model(batch.features, batch.lengths, target, self.teacher_forcing)
         total, parts = self.loss(output, target, batch.lengths)
         size = len(batch.lengths)
-        self.log(f"{stage}/loss", total, prog_bar=True, batch_size=size)
+        sync = stage != "train"  # epoch-level values are averaged over processes under DDP
+        self.log(f"{stage}/loss", total, prog_bar=True, batch_size=size, sync_dist=sync)
         for name, value in parts.items():
-            self.log(f"{stage}/{name}", value, batch_size=size)
+            self.log(f"{stage}/{name}", value, batch_size=size, sync_dist=sync)
         return total, output
 
     def training_step(self, batch: GestureBatch, batch_index: int) -> Tensor:  # noqa: D102

@@ -16,15 +16,46 @@ from typing import Any
 import torch
 from torch import Tensor
 
-from cospeech.errors import CospeechError
+from cospeech.errors import CheckpointError
 from cospeech.models.tacotron2_gesture import Tacotron2Gesture
 from cospeech.nn.attention import LocalityConstrainedAttention
+from cospeech.nn.tacotron2 import Encoder, Postnet
 
-__all__ = ["ReferenceCheckpointError", "from_reference_checkpoint", "translate_state_dict"]
+__all__ = [
+    "ReferenceCheckpointError",
+    "SeedPaddingTacotron2Gesture",
+    "from_reference_checkpoint",
+    "translate_state_dict",
+]
 
 
-class ReferenceCheckpointError(CospeechError, ValueError):
+class ReferenceCheckpointError(CheckpointError):
     """A checkpoint does not match the seed's Tacotron2."""
+
+
+class _SeedPaddingEncoder(Encoder):
+    def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
+        return x
+
+
+class _SeedPaddingPostnet(Postnet):
+    def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
+        return x
+
+
+class SeedPaddingTacotron2Gesture(Tacotron2Gesture):
+    """:class:`Tacotron2Gesture` computing padded batches exactly as the seed's code does.
+
+    The seed's convolutions read the previous layer's values past each length (bias and
+    BatchNorm make them nonzero), so a padded item's output depends on its padding. The seed
+    never meets this (it trains on equal-length crops and generates one clip at a time);
+    cospeech zeroes the padding instead, so that batched generation equals one clip at a time.
+    For a batch of equal lengths, or of one, the two classes give the same numbers. This one
+    exists to show parity on the fixture's padded batch.
+    """
+
+    encoder_class = _SeedPaddingEncoder
+    postnet_class = _SeedPaddingPostnet
 
 
 # (pattern in the seed's names, replacement in cospeech's)
@@ -93,7 +124,10 @@ def _sizes(state: Mapping[str, Tensor]) -> dict[str, int]:
 
 
 def from_reference_checkpoint(
-    checkpoint: str | PathLike[str] | Mapping[str, Any], window: int = 30, **overrides: Any
+    checkpoint: str | PathLike[str] | Mapping[str, Any],
+    window: int = 30,
+    model_class: type[Tacotron2Gesture] = Tacotron2Gesture,
+    **overrides: Any,
 ) -> Tacotron2Gesture:
     """A :class:`Tacotron2Gesture` holding the weights of a seed checkpoint.
 
@@ -101,6 +135,8 @@ def from_reference_checkpoint(
         checkpoint: A path (loaded with ``weights_only=True``), a ``{"state_dict": ...}``
             mapping, or a bare state dict, with the seed's parameter names.
         window: The locality window ``W`` (not stored in the weights; the seed's is 30).
+        model_class: The class built (:class:`SeedPaddingTacotron2Gesture` for the seed's
+            arithmetic on padded batches).
         **overrides: Other :class:`Tacotron2Gesture` arguments (sizes are read from the
             weights).
 
@@ -108,11 +144,12 @@ def from_reference_checkpoint(
         ReferenceCheckpointError: Listing missing, unexpected and differently shaped keys.
     """
     if isinstance(checkpoint, (str, PathLike)):
+        path = Path(checkpoint)
         try:
-            checkpoint = torch.load(Path(checkpoint), map_location="cpu", weights_only=True)
+            checkpoint = torch.load(path, map_location="cpu", weights_only=True)
         except Exception as exc:  # torch raises many kinds on a foreign or unsafe file
             raise ReferenceCheckpointError(
-                f"{checkpoint}: cannot load as a weights-only checkpoint: {exc}"
+                f"cannot load as a weights-only checkpoint: {exc}", path
             ) from exc
     if not isinstance(checkpoint, Mapping):
         raise ReferenceCheckpointError("expected a state dict or a mapping with 'state_dict'")
@@ -127,7 +164,7 @@ def from_reference_checkpoint(
         sizes.pop("kernel_size"),
         window=window,
     )
-    model = Tacotron2Gesture(**{**sizes, "attention": attention, **overrides})
+    model = model_class(**{**sizes, "attention": attention, **overrides})
     expected = model.state_dict()
     missing = sorted(set(expected) - set(translated))
     unexpected = sorted(set(translated) - set(expected))

@@ -54,6 +54,10 @@ class Tacotron2Gesture(nn.Module):
             (True); False makes generation deterministic.
     """
 
+    # Subclasses swap these (see models/reference.py for the seed's padded-batch behaviour).
+    encoder_class: type[Encoder] = Encoder
+    postnet_class: type[Postnet] = Postnet
+
     def __init__(
         self,
         in_dim: int = 427,
@@ -83,7 +87,7 @@ class Tacotron2Gesture(nn.Module):
                 query_dim=attention_rnn_dim,
                 memory_dim=encoder_dim,
             )
-        self.encoder = Encoder(in_dim, encoder_dim, encoder_convolutions, encoder_kernel)
+        self.encoder = self.encoder_class(in_dim, encoder_dim, encoder_convolutions, encoder_kernel)
         self.decoder = Decoder(
             out_dim,
             encoder_dim,
@@ -94,7 +98,9 @@ class Tacotron2Gesture(nn.Module):
             p_attention_dropout,
             p_decoder_dropout,
         )
-        self.postnet = Postnet(out_dim, postnet_channels, postnet_convolutions, postnet_kernel)
+        self.postnet = self.postnet_class(
+            out_dim, postnet_channels, postnet_convolutions, postnet_kernel
+        )
         self.inference_prenet_dropout = inference_prenet_dropout
 
     def _run(
@@ -111,9 +117,11 @@ class Tacotron2Gesture(nn.Module):
         decoded, alignments = self.decoder(
             memory, lengths, targets, prenet_dropout, teacher_forcing, generator, keep_alignments
         )
-        refined = decoded + self.postnet(decoded)
+        # Zeroed past each length before the postnet too: batched items equal items alone.
         valid = length_mask(lengths, inputs.shape[1])[..., None]
-        return GestureOutput(decoded * valid, refined * valid, alignments)
+        decoded = decoded * valid
+        refined = decoded + self.postnet(decoded, lengths)
+        return GestureOutput(decoded, refined * valid, alignments)
 
     def forward(
         self,

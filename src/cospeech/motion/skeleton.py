@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from os import PathLike
 
 import numpy as np
 from numpy.typing import NDArray
@@ -264,3 +265,9 @@ class Motion:
     def copy(self) -> Motion:
         """A copy with its own channel array (the skeleton is immutable and shared)."""
         return Motion(self.skeleton, self.channels.copy(), self.frame_time)
+
+    def to_bvh(self, path: str | PathLike[str], precision: int | None = 6) -> None:
+        """Writes the motion as BVH, atomically (see :func:`cospeech.motion.write_bvh`)."""
+        from cospeech.motion.bvh import write_bvh  # bvh builds on this module
+
+        write_bvh(self, path, precision)

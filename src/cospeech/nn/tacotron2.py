@@ -14,7 +14,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from cospeech.nn.attention.base import Attention, AttentionState
+from cospeech.nn.attention.base import Attention, AttentionState, length_mask
 
 __all__ = ["Decoder", "DecoderState", "Encoder", "Postnet", "Prenet"]
 
@@ -61,8 +61,15 @@ class ConvBlock(nn.Module):
         return self.norm(self.conv(x))
 
 
+def _zero_padding(x: Tensor, valid: Tensor) -> Tensor:
+    return x * valid
+
+
 class Encoder(nn.Module):
     """Input prenet, convolutions with BatchNorm/ReLU/dropout, and a BiLSTM (packed by length).
+
+    Frames past each length are zeroed before every convolution (:meth:`mask_padding`), so an
+    item's encoding does not depend on what it is padded with: batched equals alone.
 
     Args:
         in_dim: Input features per frame (427 in the preset).
@@ -81,12 +88,17 @@ class Encoder(nn.Module):
         dropout: float = 0.5,
     ) -> None:
         super().__init__()
+        self.in_dim = in_dim
         self.prenet = Prenet(in_dim, [dim, dim])
         self.convolutions = nn.ModuleList(
             ConvBlock(dim, dim, kernel_size) for _ in range(n_convolutions)
         )
         self.lstm = nn.LSTM(dim, dim // 2, batch_first=True, bidirectional=True)
         self.dropout = dropout
+
+    def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
+        """``(B, C, T)`` zeroed where ``valid`` ``(B, 1, T)`` is False, before a convolution."""
+        return _zero_padding(x, valid)
 
     def forward(
         self,
@@ -96,9 +108,10 @@ class Encoder(nn.Module):
         generator: torch.Generator | None = None,
     ) -> Tensor:
         """``(B, T, in_dim)``, ``(B,)`` -> ``(B, T, dim)`` (zero past each length)."""
+        valid = length_mask(lengths.to(inputs.device), inputs.shape[1])[:, None]
         x = self.prenet(inputs, prenet_dropout, generator).transpose(1, 2)
         for conv in self.convolutions:
-            x = F.dropout(F.relu(conv(x)), self.dropout, self.training)
+            x = F.dropout(F.relu(conv(self.mask_padding(x, valid))), self.dropout, self.training)
         packed = nn.utils.rnn.pack_padded_sequence(
             x.transpose(1, 2), lengths.cpu(), batch_first=True, enforce_sorted=False
         )
@@ -135,11 +148,20 @@ class Postnet(nn.Module):
         )
         self.dropout = dropout
 
-    def forward(self, x: Tensor) -> Tensor:
-        """``(B, T, dim)`` -> ``(B, T, dim)`` correction."""
+    def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
+        """``(B, C, T)`` zeroed where ``valid`` ``(B, 1, T)`` is False, before a convolution."""
+        return _zero_padding(x, valid)
+
+    def forward(self, x: Tensor, lengths: Tensor | None = None) -> Tensor:
+        """``(B, T, dim)`` -> ``(B, T, dim)`` correction.
+
+        With ``lengths``, frames past each length are zeroed before every convolution
+        (:meth:`mask_padding`), so a padded item gets what it gets alone.
+        """
+        valid = None if lengths is None else length_mask(lengths, x.shape[1])[:, None]
         y = x.transpose(1, 2)
         for i, conv in enumerate(self.convolutions):
-            y = conv(y)
+            y = conv(y if valid is None else self.mask_padding(y, valid))
             if i < len(self.convolutions) - 1:
                 y = torch.tanh(y)
             y = F.dropout(y, self.dropout, self.training)

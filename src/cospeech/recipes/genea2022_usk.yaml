@@ -1,19 +1,53 @@
 # GENEA Challenge 2022, upper body (the paper's USK entry): 427 input features, 57 motion channels.
-features:
-  extractors:
-    - class_path: log_mel
-      init_args: {n_mels: 64, n_fft: 4096}
-    - class_path: mfcc
-      init_args: {n_mfcc: 40, n_mels: 64, n_fft: 4096}
-    - class_path: prosody
-    - class_path: transcript
-      init_args: {dim: 300}
-    - class_path: speaker
-      init_args: {n_speakers: 17}
-  zero: []
-representation:
-  class_path: expmap
-  init_args:
-    joints: [b_l_wrist, b_l_wrist_twist, b_l_forearm, b_l_arm_twist, b_l_arm, b_l_shoulder,
-             b_r_wrist, b_r_wrist_twist, b_r_forearm, b_r_arm_twist, b_r_arm, b_r_shoulder,
-             b_head, b_neck0, b_spine3, b_spine2, b_spine1, b_spine0, b_root]
+# Chang, Zhang & Kapadia, "A Tacotron2 Based Method for Co-Speech Gesture Generation With
+# Locality-Constraint Attention Mechanism", ICMI 2022. A LightningCLI config:
+#   cospeech fit --config <this recipe> --data.root <GENEA 2022 dataset> --data.word_vectors <.vec>
+seed_everything: 1234
+trainer:
+  max_steps: 25000                  # the paper: 20-30k iterations
+  gradient_clip_val: 1.0
+  log_every_n_steps: 50
+  check_val_every_n_epoch: 20
+  callbacks:
+    - class_path: lightning.pytorch.callbacks.ModelCheckpoint
+      init_args: {save_last: true, every_n_train_steps: 1000, save_top_k: -1}
+model:
+  network:                          # Tacotron2Gesture: the paper's sizes are its defaults
+    in_dim: 427
+    out_dim: 57
+    attention:
+      class_path: locality_constrained
+      init_args: {attention_dim: 128, n_filters: 32, kernel_size: 31, window: 30}
+  loss:                             # eqs. 6-8 of the paper: MSE + velocity MSE, decoder and postnet
+    pose: {class_path: pose_mse}
+    velocity: {class_path: velocity}
+  root_channels: 0
+  lr: 1.0e-4
+  weight_decay: 1.0e-6
+data:
+  root: null                        # the GENEA 2022 dataset (trn/, val/, tst/)
+  word_vectors: null                # crawl-300d-2M.vec (fastText)
+  features:
+    extractors:
+      - class_path: log_mel
+        init_args: {n_mels: 64, n_fft: 4096}
+      - class_path: mfcc
+        init_args: {n_mfcc: 40, n_mels: 64, n_fft: 4096}
+      - class_path: prosody
+      - class_path: transcript      # 300-d fastText vectors + laughter + silence
+        init_args: {dim: 300}
+      - class_path: speaker
+        init_args: {n_speakers: 17}
+    # The seed's released scripts zero these two groups; the paper (and this preset) use them:
+    zero: []
+  representation:
+    class_path: expmap
+    init_args:
+      joints: [b_l_wrist, b_l_wrist_twist, b_l_forearm, b_l_arm_twist, b_l_arm, b_l_shoulder,
+               b_r_wrist, b_r_wrist_twist, b_r_forearm, b_r_arm_twist, b_r_arm, b_r_shoulder,
+               b_head, b_neck0, b_spine3, b_spine2, b_spine1, b_spine0, b_root]
+  batch_size: 64
+  crop_frames: 300
+  train_splits: [trn, val]          # the seed trains on both
+  val_splits: [val]
+  test_splits: [tst]

@@ -1,33 +1,63 @@
-# The preset's structure at small sizes, for the CPU demo and tests.
-features:
-  extractors:
-    - {class_path: log_mel, init_args: {n_mels: 64, n_fft: 4096}}
-    - {class_path: mfcc, init_args: {n_mfcc: 40, n_mels: 64, n_fft: 4096}}
-    - {class_path: prosody}
-    - {class_path: transcript, init_args: {dim: 300}}
-    - {class_path: speaker, init_args: {n_speakers: 17}}
-  zero: []
-representation:
-  class_path: expmap
-  init_args:
-    joints: [b_l_foot, b_l_leg, b_l_upleg, b_r_foot, b_r_leg, b_r_upleg,
-             b_l_wrist, b_l_wrist_twist, b_l_forearm, b_l_arm_twist, b_l_arm, b_l_shoulder,
-             b_r_wrist, b_r_wrist_twist, b_r_forearm, b_r_arm_twist, b_r_arm, b_r_shoulder,
-             b_head, b_neck0, b_spine3, b_spine2, b_spine1, b_spine0, b_root]
-    root: body_world
+# The preset's structure at small sizes, for the CPU demo and tests (`cospeech demo` trains it).
+seed_everything: 0
+trainer:
+  max_steps: 600
+  gradient_clip_val: 1.0
+  log_every_n_steps: 10
+  check_val_every_n_epoch: 5
+  callbacks:
+    - class_path: lightning.pytorch.callbacks.ModelCheckpoint
+      init_args: {save_last: true}
 model:
-  in_dim: 427
-  out_dim: 78
-  encoder_dim: 64
-  prenet_dim: 32
-  attention_rnn_dim: 128
-  decoder_rnn_dim: 128
-  postnet_channels: 64
-  attention:
-    class_path: locality_constrained
-    init_args: {attention_dim: 32, n_filters: 8, kernel_size: 31, window: 30}
-training:
-  lr: 1.0e-3
+  network:
+    in_dim: 427
+    out_dim: 78
+    encoder_dim: 64
+    prenet_dim: 32
+    attention_rnn_dim: 128
+    decoder_rnn_dim: 128
+    postnet_channels: 64
+    attention:
+      class_path: locality_constrained
+      init_args: {attention_dim: 32, n_filters: 8, kernel_size: 31, window: 30}
+  loss:                             # eqs. 6-8 of the paper: MSE + velocity MSE, decoder and postnet
+    pose: {class_path: pose_mse, init_args: {channels: [null, -3]}}
+    velocity: {class_path: velocity, init_args: {channels: [null, -3]}}
+    root_pose: {class_path: pose_mse, init_args: {weight: 0.01, channels: [-3, null]}}
+    root_velocity: {class_path: velocity, init_args: {weight: 0.01, channels: [-3, null]}}
+  root_channels: 3
+  lr: 3.0e-3
   weight_decay: 1.0e-6
-  batch_size: 16
-  crop_frames: 120
+  normalize_motion: true            # small models learn much faster on z-scored motion
+  # Scheduled sampling at 0: the decoder trains on its own previous outputs, so free-running
+  # generation beats the mean pose within the demo's CPU budget (the preset feeds targets: 1.0).
+  teacher_forcing: 0.0
+data:
+  root: null
+  word_vectors: null
+  features:
+    extractors:
+      - class_path: log_mel
+        init_args: {n_mels: 64, n_fft: 4096}
+      - class_path: mfcc
+        init_args: {n_mfcc: 40, n_mels: 64, n_fft: 4096}
+      - class_path: prosody
+      - class_path: transcript      # 300-d fastText vectors + laughter + silence
+        init_args: {dim: 300}
+      - class_path: speaker
+        init_args: {n_speakers: 17}
+    # The seed's released scripts zero these two groups; the paper (and this preset) use them:
+    zero: []
+  representation:
+    class_path: expmap
+    init_args:
+      joints: [b_l_foot, b_l_leg, b_l_upleg, b_r_foot, b_r_leg, b_r_upleg,
+               b_l_wrist, b_l_wrist_twist, b_l_forearm, b_l_arm_twist, b_l_arm, b_l_shoulder,
+               b_r_wrist, b_r_wrist_twist, b_r_forearm, b_r_arm_twist, b_r_arm, b_r_shoulder,
+               b_head, b_neck0, b_spine3, b_spine2, b_spine1, b_spine0, b_root]
+      root: body_world
+  batch_size: 8
+  crop_frames: 60
+  train_splits: [trn]               # val stays held out, to compare with the mean pose
+  val_splits: [val]
+  test_splits: [tst]

@@ -1,0 +1,275 @@
+"""``Generator``: a checkpoint in, motion for new speech out (no Lightning needed).
+
+::
+
+    generator = Generator.from_checkpoint("model.ckpt")
+    motion = generator.generate("speech.wav", "speech.tsv", speaker=3)
+    motion.to_bvh("speech.bvh")
+
+A checkpoint written by :class:`~cospeech.lit.GestureModule` carries the inference bundle
+(:mod:`cospeech.bundle`): the feature pipeline and its statistics, the word vectors or a
+reference to them, the motion representation and the training data's skeleton. Nothing else
+is needed. Checkpoints load with ``weights_only=True`` and their configs build registered parts
+only.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+
+from cospeech.bundle import BUNDLE_KEY, bundle_pipeline, bundle_representation
+from cospeech.data.clip import SAMPLE_RATE, Clip
+from cospeech.data.datamodule import collate_clips
+from cospeech.errors import CheckpointError, CospeechError
+from cospeech.features.pipeline import FeaturePipeline, FeatureStats
+from cospeech.models import Tacotron2Gesture
+from cospeech.motion import Motion, MotionRepresentation
+from cospeech.motion.postprocess import savgol_smooth
+from cospeech.registry import registered_only
+
+__all__ = ["GenerationInput", "Generator", "decode_output", "load_checkpoint"]
+
+Path_ = str | PathLike[str]
+
+
+@dataclass(frozen=True)
+class GenerationInput:
+    """One clip to generate for: its audio, optional transcript and speaker, and a name."""
+
+    wav: Path_ | Clip
+    tsv: Path_ | None = None
+    speaker: int | None = None
+    name: str | None = None
+
+    @property
+    def label(self) -> str:
+        """The clip's name (the file stem by default)."""
+        if self.name is not None:
+            return self.name
+        return self.wav.name if isinstance(self.wav, Clip) else Path(self.wav).stem
+
+
+def load_checkpoint(path: Path_) -> dict[str, Any]:
+    """A checkpoint loaded safely (``weights_only=True``, on the CPU).
+
+    Raises:
+        CheckpointError: If the file is missing, not a torch checkpoint, or holds objects other
+            than tensors and plain containers.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError("checkpoint not found", path)
+    try:
+        checkpoint = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many kinds on a foreign or unsafe file
+        raise CheckpointError(f"cannot load as a weights-only checkpoint: {exc}", path) from exc
+    if not isinstance(checkpoint, dict) or "state_dict" not in checkpoint:
+        raise CheckpointError("not a cospeech checkpoint: no 'state_dict'", path)
+    return checkpoint
+
+
+def decode_output(
+    values: NDArray[np.floating],
+    representation: MotionRepresentation,
+    smoothing: tuple[int, int] | None = (9, 3),
+    fps: float = 30.0,
+) -> Motion:
+    """Motion values ``(frames, C)`` (the representation's units) -> smoothed, decoded motion."""
+    data = np.asarray(values, dtype=np.float64)
+    if smoothing is not None:
+        data = savgol_smooth(data, *smoothing)
+    return representation.decode(data, 1.0 / fps)
+
+
+class Generator:
+    """Generates motion for speech with a trained :class:`Tacotron2Gesture`.
+
+    Args:
+        model: The network (put in eval mode).
+        pipeline: The feature pipeline it was trained with.
+        stats: The training set's feature statistics.
+        representation: The fitted motion representation (decodes to its skeleton).
+        motion_mean: ``(C,)`` mean the network's outputs are scaled back with (models trained
+            with ``normalize_motion``), or None.
+        motion_std: ``(C,)`` the matching standard deviation, or None.
+        smoothing: Savitzky-Golay ``(window, order)`` applied to the output, or None (the
+            preset: 9, 3, as the seed).
+        prenet_dropout: None for the model's default (the seed's: on at inference); False for
+            deterministic output.
+        seed: Seed of the inference dropout, so that a call gives the same motion every time.
+        device: Where the network runs.
+        batch_size: Clips decoded together by :meth:`generate_many`.
+        sample_rate: Audio rate the features were computed at (audio is resampled to it).
+    """
+
+    def __init__(
+        self,
+        model: Tacotron2Gesture,
+        pipeline: FeaturePipeline,
+        stats: FeatureStats,
+        representation: MotionRepresentation,
+        motion_mean: NDArray[np.floating] | None = None,
+        motion_std: NDArray[np.floating] | None = None,
+        smoothing: tuple[int, int] | None = (9, 3),
+        prenet_dropout: bool | None = None,
+        seed: int | None = 0,
+        device: str | torch.device = "cpu",
+        batch_size: int = 16,
+        sample_rate: int = SAMPLE_RATE,
+    ) -> None:
+        self.sample_rate = sample_rate
+        self.device = torch.device(device)
+        self.model = model.eval().to(self.device)
+        self.pipeline = pipeline
+        self.stats = stats
+        self.representation = representation
+        self.motion_mean = None if motion_mean is None else np.asarray(motion_mean, np.float64)
+        self.motion_std = None if motion_std is None else np.asarray(motion_std, np.float64)
+        self.smoothing = smoothing
+        self.prenet_dropout = prenet_dropout
+        self.seed = seed
+        self.batch_size = batch_size
+        channels = model.decoder.out_dim
+        if representation.dim != channels:
+            raise CheckpointError(
+                f"the representation has {representation.dim} channels, the model {channels}"
+            )
+
+    @classmethod
+    def from_checkpoint(
+        cls, path: Path_, word_vectors: Path_ | None = None, **options: Any
+    ) -> Generator:
+        """A generator from a checkpoint of :class:`~cospeech.lit.GestureModule`.
+
+        Args:
+            path: The ``.ckpt`` file.
+            word_vectors: A ``.vec``/``.bin`` file for the transcript features, when the
+                checkpoint only refers to one (large vocabularies are not embedded).
+            **options: Other :class:`Generator` arguments (``device``, ``smoothing``, ...).
+
+        Raises:
+            CheckpointError: If the checkpoint is unreadable, lacks the bundle (not trained
+                with a GestureDataModule), or names parts that are not registered.
+        """
+        source = str(path)
+        checkpoint = load_checkpoint(path)
+        bundle = checkpoint.get(BUNDLE_KEY)
+        if not isinstance(bundle, dict):
+            raise CheckpointError(
+                "the checkpoint has no cospeech bundle (features, statistics, representation); "
+                "it was not trained with a GestureDataModule",
+                source,
+            )
+        hparams = checkpoint.get("hyper_parameters") or {}
+        state = checkpoint["state_dict"]
+        network = {k.removeprefix("model."): v for k, v in state.items() if k.startswith("model.")}
+        try:
+            with registered_only():
+                model = Tacotron2Gesture(**(hparams.get("network") or {}))
+            model.load_state_dict(network)
+        except (CospeechError, TypeError, RuntimeError) as exc:
+            raise CheckpointError(f"cannot rebuild the network: {exc}", source) from exc
+        pipeline, stats = bundle_pipeline(bundle, word_vectors, source)
+        representation = bundle_representation(bundle, source)
+        mean = std = None
+        if hparams.get("normalize_motion"):
+            mean, std = state["motion_mean"].numpy(), state["motion_std"].numpy()
+        options.setdefault("sample_rate", int(bundle.get("sample_rate", SAMPLE_RATE)))
+        return cls(model, pipeline, stats, representation, mean, std, **options)
+
+    # ----------------------------------------------------------------------------------------
+    def clip(self, item: GenerationInput) -> Clip:
+        """The clip of an input, loaded at the pipeline's sample rate."""
+        if isinstance(item.wav, Clip):
+            return item.wav
+        return Clip.from_files(item.wav, item.tsv, item.speaker, sample_rate=self.sample_rate)
+
+    def features(self, clip: Clip) -> NDArray[np.float32]:
+        """``(frames, D)`` normalised input features of a clip."""
+        if clip.speaker is None:
+            warnings.warn(
+                f"clip {clip.name!r}: no speaker given; the speaker features are zero",
+                stacklevel=2,
+            )
+        return self.stats.normalize(self.pipeline.extract(clip).values)
+
+    def to_motion(self, values: NDArray[np.floating], fps: float = 30.0) -> Motion:
+        """Network output ``(frames, C)`` -> smoothed, decoded motion of the skeleton."""
+        data = np.asarray(values, dtype=np.float64)
+        if self.motion_std is not None and self.motion_mean is not None:
+            data = data * self.motion_std + self.motion_mean
+        return decode_output(data, self.representation, self.smoothing, fps)
+
+    def generate(
+        self, wav: Path_ | Clip, tsv: Path_ | None = None, speaker: int | None = None
+    ) -> Motion:
+        """Motion for one clip: ``30 fps x`` its audio length frames.
+
+        Args:
+            wav: The speech (any rate; resampled to the pipeline's), or a loaded :class:`Clip`.
+            tsv: Its word-timed transcript; without one the text features are zero and the
+                silence flag comes from the audio energy (with a warning).
+            speaker: Zero-based speaker index; without one the speaker features are zero.
+        """
+        return self.generate_many([GenerationInput(wav, tsv, speaker)])[0]
+
+    def generate_many(
+        self, items: Iterable[GenerationInput], progress: bool = False
+    ) -> list[Motion]:
+        """Motion for many clips, decoded ``batch_size`` at a time in one padded batch."""
+        return [motion for _, motion in self.iter_generate(list(items), progress)]
+
+    def iter_generate(
+        self, items: Sequence[GenerationInput], progress: bool = False
+    ) -> Iterable[tuple[GenerationInput, Motion]]:
+        """Yields ``(input, motion)`` as each batch finishes (longest clips batched together)."""
+        from tqdm import tqdm
+
+        clips = [(item, self.clip(item)) for item in items]
+        order = sorted(range(len(clips)), key=lambda i: -clips[i][1].n_frames)
+        bar = tqdm(
+            total=len(clips), desc="generate", unit="clip", disable=not progress or not clips
+        )
+        for start in range(0, len(order), self.batch_size):
+            chunk = [clips[i] for i in order[start : start + self.batch_size]]
+            batch = collate_clips([(c.name, self.features(c), None) for _, c in chunk])
+            out = self.model.generate(
+                batch.features.to(self.device),
+                batch.lengths.to(self.device),
+                prenet_dropout=self.prenet_dropout,
+                seed=self.seed,
+                keep_alignments=False,
+            )
+            values = out.postnet.float().cpu().numpy()
+            for k, (item, clip) in enumerate(chunk):
+                n = int(batch.lengths[k])
+                yield item, self.to_motion(values[k, :n], clip.fps)
+                bar.update()
+        bar.close()
+
+    def generate_to_folder(
+        self, items: Sequence[GenerationInput], out: Path_, progress: bool = True
+    ) -> list[Path]:
+        """Writes ``<out>/<name>.bvh`` for every input, atomically; finished files are skipped.
+
+        Returns:
+            The files written by this call.
+        """
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        todo = [item for item in items if not (out / f"{item.label}.bvh").is_file()]
+        written = []
+        for item, motion in self.iter_generate(todo, progress):
+            path = out / f"{item.label}.bvh"
+            motion.to_bvh(path)
+            written.append(path)
+        return written
