@@ -9,6 +9,12 @@ theme:
     - navigation.sections
 nav:
   - Home: index.md
+  - Getting started: getting-started.md
+  - Training on GENEA 2022: training.md
+  - Recipes: recipes.md
+  - The command line: cli.md
+  - Extending: extending.md
+  - The preset and the seed: preset.md
   - Motion data: motion.md
   - Motion representations: representations.md
   - Features: features.md

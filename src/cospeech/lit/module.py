@@ -29,7 +29,7 @@ class GestureModule(lightning.LightningModule):
     Args:
         network: :class:`Tacotron2Gesture` arguments (``attention`` as a ``{class_path,
             init_args}`` spec).
-        loss: ``WeightedSum`` terms (specs); default the preset's (eqs. 6-8) with
+        loss: Named ``WeightedSum`` terms (``{name: spec}``); default the preset's (eqs. 6-8) with
             ``root_channels`` root-translation channels.
         root_channels: Root translation channels at the end of the motion (3 full body, 0 upper
             body), for the default loss.
@@ -49,7 +49,7 @@ class GestureModule(lightning.LightningModule):
     def __init__(
         self,
         network: dict[str, Any] | None = None,
-        loss: list[dict[str, Any]] | dict[str, dict[str, Any]] | None = None,
+        loss: dict[str, dict[str, Any]] | None = None,
         root_channels: int = 3,
         lr: float = 1e-4,
         weight_decay: float = 1e-6,

@@ -1,0 +1,40 @@
+"""Generate BVH for a folder of speech with a trained checkpoint, in batches.
+
+    python examples/generate_folder.py last.ckpt speech/ generated/ --tsv transcripts/ --speaker 3
+
+The same as ``cospeech generate --checkpoint last.ckpt --wav speech/ --tsv transcripts/ -o
+generated/``; this shows the Python API.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from cospeech import Generator
+from cospeech.generate import GenerationInput
+
+
+def main(argv: list[str] | None = None) -> list[Path]:
+    """Writes ``<out>/<stem>.bvh`` per ``.wav``; returns the files written."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checkpoint")
+    parser.add_argument("wav_dir", type=Path)
+    parser.add_argument("out_dir", type=Path)
+    parser.add_argument("--tsv", type=Path, help="folder of transcripts with the same stems")
+    parser.add_argument("--speaker", type=int, help="zero-based speaker index")
+    parser.add_argument("--batch-size", type=int, default=16)
+    args = parser.parse_args(argv)
+
+    generator = Generator.from_checkpoint(args.checkpoint, batch_size=args.batch_size)
+    items = []
+    for wav in sorted(args.wav_dir.glob("*.wav")):
+        tsv = args.tsv / f"{wav.stem}.tsv" if args.tsv else None
+        items.append(GenerationInput(wav, tsv if tsv and tsv.is_file() else None, args.speaker))
+    written = generator.generate_to_folder(items, args.out_dir)
+    print(f"wrote {len(written)} file(s) to {args.out_dir}")
+    return written
+
+
+if __name__ == "__main__":
+    main()
