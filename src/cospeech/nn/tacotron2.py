@@ -15,6 +15,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import Attention, AttentionState, length_mask
+from cospeech.nn.fused import FusedLSTMCell
 
 __all__ = ["Decoder", "DecoderState", "Encoder", "Postnet", "Prenet"]
 
@@ -229,6 +230,10 @@ class Decoder(nn.Module):
             self.attention.init_state(memory, lengths),
         )
 
+    def fused_cells(self) -> tuple[FusedLSTMCell, FusedLSTMCell]:
+        """Both cells fused for inference (one product per step; see :mod:`cospeech.nn.fused`)."""
+        return FusedLSTMCell.of(self.attention_rnn), FusedLSTMCell.of(self.decoder_rnn)
+
     def step(
         self,
         frame: Tensor,
@@ -237,6 +242,7 @@ class Decoder(nn.Module):
         state: DecoderState,
         step: int,
         lengths: Tensor,
+        cells: tuple[FusedLSTMCell, FusedLSTMCell] | None = None,
     ) -> tuple[Tensor, Tensor, DecoderState]:
         """One decoder step from the prenet output of the previous frame.
 
@@ -247,21 +253,29 @@ class Decoder(nn.Module):
             state: The previous step's state.
             step: Zero-based step index.
             lengths: ``(B,)`` valid encoder frames.
+            cells: :meth:`fused_cells`, to run the cells fused (inference; no autograd).
 
         Returns:
             ``(output (B, out_dim), attention weights (B, T_in), new state)``.
         """
-        h, c = self.attention_rnn(
-            torch.cat([frame, state.context], -1), (state.attention_hidden, state.attention_cell)
-        )
+        if cells is None:
+            h, c = self.attention_rnn(
+                torch.cat([frame, state.context], -1),
+                (state.attention_hidden, state.attention_cell),
+            )
+        else:
+            h, c = cells[0]((frame, state.context), (state.attention_hidden, state.attention_cell))
         h = F.dropout(h, self.p_attention_dropout, self.training)
         c = F.dropout(c, self.p_attention_dropout, self.training)
         context, weights, attention = self.attention(
             h, memory, processed_memory, state.attention, step, lengths
         )
-        dh, dc = self.decoder_rnn(
-            torch.cat([h, context], -1), (state.decoder_hidden, state.decoder_cell)
-        )
+        if cells is None:
+            dh, dc = self.decoder_rnn(
+                torch.cat([h, context], -1), (state.decoder_hidden, state.decoder_cell)
+            )
+        else:
+            dh, dc = cells[1]((h, context), (state.decoder_hidden, state.decoder_cell))
         dh = F.dropout(dh, self.p_decoder_dropout, self.training)
         dc = F.dropout(dc, self.p_decoder_dropout, self.training)
         output = self.projection(torch.cat([dh, context], -1))
@@ -308,6 +322,7 @@ class Decoder(nn.Module):
         # long-lived tensors between the steps' large temporaries fragment the allocator's heap
         # (gigabytes over a 10-minute clip).
         buffer = None if torch.is_grad_enabled() else memory.new_empty(batch, steps, self.out_dim)
+        cells = None if torch.is_grad_enabled() else self.fused_cells()
         previous = go
         for t in range(steps):
             if targets is not None and (
@@ -318,7 +333,7 @@ class Decoder(nn.Module):
                 frame = fed[:, t]
             else:
                 frame = self.prenet(previous, prenet_dropout, generator)
-            previous, weights, state = self.step(frame, memory, processed, state, t, lengths)
+            previous, weights, state = self.step(frame, memory, processed, state, t, lengths, cells)
             if buffer is None:
                 outputs.append(previous)
             else:
