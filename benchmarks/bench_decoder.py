@@ -42,15 +42,22 @@ class SeedMaskedAttention(LocalityConstrainedAttention):
         return mask
 
 
-def generate_seconds(model: Tacotron2Gesture, inputs: Tensor) -> tuple[float, Tensor]:
-    start = time.perf_counter()
-    out = model.generate(inputs, prenet_dropout=False, keep_alignments=False)
-    return time.perf_counter() - start, out.postnet
+def generate_seconds(
+    model: Tacotron2Gesture, inputs: Tensor, repeat: int = 1
+) -> tuple[float, Tensor]:
+    """Best of ``repeat`` runs (the machine is shared: the minimum is the least disturbed)."""
+    best = float("inf")
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = model.generate(inputs, prenet_dropout=False, keep_alignments=False)
+        best = min(best, time.perf_counter() - start)
+    return best, out.postnet
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, nargs="+", default=[1800, 18000])
+    parser.add_argument("--repeat", type=int, default=2, help="runs per length under 10,000")
     args = parser.parse_args()
     torch.manual_seed(0)
     print(f"{platform.machine()}, torch {torch.__version__}, {torch.get_num_threads()} threads")
@@ -60,10 +67,13 @@ def main() -> None:
     print(f"parameters: {sum(p.numel() for p in ours.parameters()) / 1e6:.1f} M")
     header = ["frames", "cospeech s", "seed way s", "ratio", "max diff", "ms/frame"]
     print("".join(f"{h:>12}" for h in header))
+    for model in (ours, seed):  # warm-up: first calls pay for library initialisation
+        generate_seconds(model, torch.randn(1, 100, 427))
     for frames in args.frames:
         inputs = torch.randn(1, frames, 427)
-        t_ours, y_ours = generate_seconds(ours, inputs)
-        t_seed, y_seed = generate_seconds(seed, inputs)
+        repeat = args.repeat if frames < 10_000 else 1
+        t_ours, y_ours = generate_seconds(ours, inputs, repeat)
+        t_seed, y_seed = generate_seconds(seed, inputs, repeat)
         diff = (y_ours - y_seed).abs().max().item()
         row = [
             f"{frames}",
