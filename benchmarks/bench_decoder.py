@@ -1,6 +1,6 @@
 """Free-running generation at the preset's full size: the sliced locality window against the
 seed's way, attention over the whole sequence with the window as a mask rebuilt on the host
-each step.
+each step (``seedway.py``; both run the same fused decoder cells).
 
     python benchmarks/bench_decoder.py [--frames 1800 18000]
 """
@@ -12,34 +12,10 @@ import platform
 import time
 
 import torch
+from seedway import seed_way
 from torch import Tensor
 
 from cospeech.models import Tacotron2Gesture
-from cospeech.nn.attention import AttentionState, ContentAttention, LocalityConstrainedAttention
-
-
-class SeedMaskedAttention(LocalityConstrainedAttention):
-    """The seed's computation: full-length energies and convolution, then a window mask built
-    item by item in Python (``get_mask_from_lengths_window_and_time_step``)."""
-
-    def forward(
-        self,
-        query: Tensor,
-        memory: Tensor,
-        processed_memory: Tensor,
-        state: AttentionState,
-        step: int,
-        lengths: Tensor,
-    ) -> tuple[Tensor, Tensor, AttentionState]:
-        return ContentAttention.forward(self, query, memory, processed_memory, state, step, lengths)
-
-    def allowed(self, lengths: Tensor, step: int, max_len: int) -> Tensor:
-        mask = torch.zeros(len(lengths), max_len, dtype=torch.bool)
-        for i, n in enumerate(lengths.tolist()):
-            first = min(max(0, step - self.window), n - 1)
-            last = min(step + self.window, n - 1)
-            mask[i, first : last + 1] = True
-        return mask
 
 
 def generate_seconds(
@@ -62,8 +38,7 @@ def main() -> None:
     torch.manual_seed(0)
     print(f"{platform.machine()}, torch {torch.__version__}, {torch.get_num_threads()} threads")
     ours = Tacotron2Gesture().eval()  # the preset's sizes: 427 -> 78, 512 / 256 / 1024 / 1024
-    seed = Tacotron2Gesture(attention=SeedMaskedAttention(1024, 512)).eval()
-    seed.load_state_dict(ours.state_dict())
+    seed = seed_way(ours, fused_cells=True)  # only the attention differs
     print(f"parameters: {sum(p.numel() for p in ours.parameters()) / 1e6:.1f} M")
     header = ["frames", "cospeech s", "seed way s", "ratio", "max diff", "ms/frame"]
     print("".join(f"{h:>12}" for h in header))

@@ -89,6 +89,16 @@ def test_folder_generation_skips_finished_files(trained, corpus, tmp_path, capsy
     assert not list(tmp_path.glob(".*.tmp*"))
 
 
+def test_int8_generation_from_the_command_line(trained, corpus, tmp_path):
+    wav = corpus / "tst" / "wav" / f"{TST}.wav"
+    argv = ["generate", "--checkpoint", str(trained), "--wav", str(wav), "--speaker", "0"]
+    assert main([*argv, "--quantize", "int8", "-o", str(tmp_path / "q.bvh")]) == 0
+    assert main([*argv, "-o", str(tmp_path / "f.bvh")]) == 0
+    q, f = read_bvh(tmp_path / "q.bvh"), read_bvh(tmp_path / "f.bvh")
+    assert q.n_frames == f.n_frames and not np.array_equal(q.channels, f.channels)
+    assert np.abs(q.channels - f.channels).max() < 5.0  # degrees / centimetres
+
+
 def test_resume_continues_the_step_count_and_optimizer(trained, cache, tmp_path):
     resumed = fit(cache, tmp_path, "--trainer.max_steps", "30", "--ckpt_path", str(trained))
     before = torch.load(trained, weights_only=True)

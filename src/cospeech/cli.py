@@ -121,6 +121,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         prenet_dropout=False if args.no_dropout else None,
         seed=args.seed,
         smoothing=None if args.no_smoothing else (9, 3),
+        quantize=args.quantize,
     )
     if folder:
         written = generator.generate_to_folder(items, args.out, progress=not args.quiet)
@@ -195,6 +196,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-dropout", action="store_true", help="turn the prenets' inference dropout off"
     )
     p.add_argument("--no-smoothing", action="store_true", help="skip Savitzky-Golay smoothing")
+    p.add_argument(
+        "--quantize",
+        choices=["int8"],
+        help="int8 dynamic quantisation of the decoder (CPU; faster, slightly different output)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_generate)
     p = sub.add_parser("list", help="list the registered parts of each kind")

@@ -34,6 +34,7 @@ from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.models import Tacotron2Gesture
 from cospeech.motion import Motion, MotionRepresentation
 from cospeech.motion.postprocess import savgol_smooth
+from cospeech.nn.quantize import quantize as quantize_model
 from cospeech.registry import registered_only
 
 __all__ = ["GenerationInput", "Generator", "decode_output", "load_checkpoint"]
@@ -109,6 +110,8 @@ class Generator:
         device: Where the network runs.
         batch_size: Clips decoded together by :meth:`generate_many`.
         sample_rate: Audio rate the features were computed at (audio is resampled to it).
+        quantize: ``"int8"`` for int8 dynamic quantisation of the decoder's linear layers and
+            cells (CPU only; faster, with a small deviation from fp32), or None.
     """
 
     def __init__(
@@ -125,9 +128,14 @@ class Generator:
         device: str | torch.device = "cpu",
         batch_size: int = 16,
         sample_rate: int = SAMPLE_RATE,
+        quantize: str | None = None,
     ) -> None:
         self.sample_rate = sample_rate
         self.device = torch.device(device)
+        if quantize is not None:
+            if self.device.type != "cpu":
+                raise ValueError(f"quantize={quantize!r} runs on the CPU only, not {device}")
+            model = quantize_model(model, quantize)
         self.model = model.eval().to(self.device)
         self.pipeline = pipeline
         self.stats = stats

@@ -56,6 +56,7 @@ class Tacotron2Gesture(nn.Module):
 
     # Subclasses swap these (see models/reference.py for the seed's padded-batch behaviour).
     encoder_class: type[Encoder] = Encoder
+    decoder_class: type[Decoder] = Decoder
     postnet_class: type[Postnet] = Postnet
 
     def __init__(
@@ -88,7 +89,7 @@ class Tacotron2Gesture(nn.Module):
                 memory_dim=encoder_dim,
             )
         self.encoder = self.encoder_class(in_dim, encoder_dim, encoder_convolutions, encoder_kernel)
-        self.decoder = Decoder(
+        self.decoder = self.decoder_class(
             out_dim,
             encoder_dim,
             attention,

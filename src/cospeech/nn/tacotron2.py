@@ -230,8 +230,15 @@ class Decoder(nn.Module):
             self.attention.init_state(memory, lengths),
         )
 
-    def fused_cells(self) -> tuple[FusedLSTMCell, FusedLSTMCell]:
-        """Both cells fused for inference (one product per step; see :mod:`cospeech.nn.fused`)."""
+    def inference_cells(self) -> tuple[FusedLSTMCell, FusedLSTMCell] | None:
+        """The cells as inference runs them: fused, or None to call the cell modules.
+
+        Fused: one product per cell and step (:mod:`cospeech.nn.fused`). Cells that are not
+        float ``nn.LSTMCell`` (int8-quantized ones, say) run as they are.
+        """
+        cells = (self.attention_rnn, self.decoder_rnn)
+        if not all(type(cell) is nn.LSTMCell for cell in cells):
+            return None
         return FusedLSTMCell.of(self.attention_rnn), FusedLSTMCell.of(self.decoder_rnn)
 
     def step(
@@ -253,7 +260,7 @@ class Decoder(nn.Module):
             state: The previous step's state.
             step: Zero-based step index.
             lengths: ``(B,)`` valid encoder frames.
-            cells: :meth:`fused_cells`, to run the cells fused (inference; no autograd).
+            cells: :meth:`inference_cells`, to run the cells fused (inference; no autograd).
 
         Returns:
             ``(output (B, out_dim), attention weights (B, T_in), new state)``.
@@ -322,7 +329,7 @@ class Decoder(nn.Module):
         # long-lived tensors between the steps' large temporaries fragment the allocator's heap
         # (gigabytes over a 10-minute clip).
         buffer = None if torch.is_grad_enabled() else memory.new_empty(batch, steps, self.out_dim)
-        cells = None if torch.is_grad_enabled() else self.fused_cells()
+        cells = None if torch.is_grad_enabled() else self.inference_cells()
         previous = go
         for t in range(steps):
             if targets is not None and (

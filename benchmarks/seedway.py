@@ -1,0 +1,74 @@
+"""The seed's way of generating, written here as the benchmarks' baseline.
+
+The seed's code (cjerry1243/Tacotron2-SpeechGesture) decodes one clip at a time, computes
+location-sensitive attention over the whole clip at every step and masks it with a window it
+rebuilds item by item in Python (``get_mask_from_lengths_window_and_time_step``), and runs
+``nn.LSTMCell`` as it is. These classes do the same with cospeech's modules, so the weights (and
+so the outputs) are shared with the model measured against them.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import Tensor
+
+from cospeech.models import Tacotron2Gesture
+from cospeech.nn.attention import AttentionState, ContentAttention, LocalityConstrainedAttention
+from cospeech.nn.fused import FusedLSTMCell
+from cospeech.nn.tacotron2 import Decoder
+
+
+class SeedMaskedAttention(LocalityConstrainedAttention):
+    """Full-length energies and location convolution, then the window as a host-built mask."""
+
+    def forward(
+        self,
+        query: Tensor,
+        memory: Tensor,
+        processed_memory: Tensor,
+        state: AttentionState,
+        step: int,
+        lengths: Tensor,
+    ) -> tuple[Tensor, Tensor, AttentionState]:
+        return ContentAttention.forward(self, query, memory, processed_memory, state, step, lengths)
+
+    def allowed(self, lengths: Tensor, step: int, max_len: int) -> Tensor:
+        mask = torch.zeros(len(lengths), max_len, dtype=torch.bool)
+        for i, n in enumerate(lengths.tolist()):
+            first = min(max(0, step - self.window), n - 1)
+            last = min(step + self.window, n - 1)
+            mask[i, first : last + 1] = True
+        return mask
+
+
+class SeedDecoder(Decoder):
+    """Runs ``nn.LSTMCell`` as it is (two products per cell and step), as the seed does."""
+
+    def inference_cells(self) -> tuple[FusedLSTMCell, FusedLSTMCell] | None:
+        return None
+
+
+class SeedWayTacotron2(Tacotron2Gesture):
+    """The seed's decoding: unfused cells (and, given ``SeedMaskedAttention``, masked attention)."""
+
+    decoder_class = SeedDecoder
+
+
+def seed_way(model: Tacotron2Gesture, fused_cells: bool = False) -> Tacotron2Gesture:
+    """The same weights decoded the seed's way (``fused_cells`` keeps cospeech's cells)."""
+    cls = Tacotron2Gesture if fused_cells else SeedWayTacotron2
+    attention = model.decoder.attention
+    baseline = cls(
+        in_dim=model.encoder.in_dim,
+        out_dim=model.decoder.out_dim,
+        attention=SeedMaskedAttention(
+            model.decoder.attention_rnn.hidden_size,
+            model.decoder.decoder_rnn.input_size - model.decoder.attention_rnn.hidden_size,
+            attention.query.out_features,
+            attention.location_conv.out_channels,
+            attention.location_conv.kernel_size[0],
+            attention.window,
+        ),
+    ).eval()
+    baseline.load_state_dict(model.state_dict())
+    return baseline
