@@ -44,7 +44,7 @@ class SeedMaskedAttention(LocalityConstrainedAttention):
 class SeedDecoder(Decoder):
     """Runs ``nn.LSTMCell`` as it is (two products per cell and step), as the seed does."""
 
-    def inference_cells(self) -> tuple[FusedLSTMCell, FusedLSTMCell] | None:
+    def inference_cells(self, batch_size: int = 1) -> tuple[FusedLSTMCell, FusedLSTMCell] | None:
         return None
 
 

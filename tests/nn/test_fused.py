@@ -1,19 +1,22 @@
 """Fused inference cells equal nn.LSTMCell, and the decoder gives the same motion with them."""
 
+import pytest
 import torch
 
 from cospeech.models import Tacotron2Gesture
 from cospeech.nn.fused import FusedLSTMCell
 
 
-def test_fused_cell_equals_lstm_cell():
+@pytest.mark.parametrize("batch", [1, 3])
+@pytest.mark.parametrize("built_for", [1, 3])
+def test_fused_cell_equals_lstm_cell(batch, built_for):
     torch.manual_seed(0)
     cell = torch.nn.LSTMCell(24, 16)
-    x, context = torch.randn(3, 20), torch.randn(3, 4)
-    h, c = torch.randn(3, 16), torch.randn(3, 16)
+    x, context = torch.randn(batch, 20), torch.randn(batch, 4)
+    h, c = torch.randn(batch, 16), torch.randn(batch, 16)
     with torch.no_grad():
         expected = cell(torch.cat([x, context], -1), (h, c))
-        got = FusedLSTMCell.of(cell)((x, context), (h, c))
+        got = FusedLSTMCell.of(cell, built_for)((x, context), (h, c))
     for a, b in zip(got, expected, strict=True):
         torch.testing.assert_close(a, b, atol=1e-6, rtol=1e-6)
 

@@ -2,11 +2,10 @@
 
 ``nn.LSTMCell`` on the CPU multiplies the input and the hidden state by two weight matrices and
 adds two biases; at batch sizes of one to a few, each product is a memory-bound matrix-vector
-product with its own overhead. Concatenating ``[W_ih | W_hh]`` once per generation call, stored
-transposed so the product reads it row by row, makes the step one ``addmm`` and the gate
-arithmetic; measured on a 2-core CPU this halves a 1024-unit cell's time (see
-``benchmarks/bench_decoder.py``). The result equals ``nn.LSTMCell``'s up to the order of
-floating-point summation.
+product with its own overhead. Concatenating ``[W_ih | W_hh]`` once per generation call, laid
+out for the batch size, makes the step one ``addmm`` and the gate arithmetic (see
+``benchmarks/bench_decoder.py`` and ``bench_generate.py``). The result equals
+``nn.LSTMCell``'s up to the order of floating-point summation.
 """
 
 from __future__ import annotations
@@ -24,21 +23,32 @@ __all__ = ["FusedLSTMCell"]
 class FusedLSTMCell:
     """The weights of an ``nn.LSTMCell`` laid out for one product per step (no autograd).
 
+    The layout depends on the batch size it is built for, as MKL's products are fastest that
+    way on the CPU (measured, 2 cores, 2560 x 4096): for one row, a matrix-vector product reading
+    ``[W_ih | W_hh]`` transposed (1.6 ms vs 2.2 ms untransposed); for several rows, the weights
+    as the left operand, ``gates^T = W x^T`` (4 rows: 2.7 ms vs 5.4 ms for ``x W^T``; 40 rows:
+    6.6 ms vs 9.7 ms). Any batch size works with either layout.
+
     Args:
-        weight: ``(input_size + hidden_size, 4 * hidden_size)``, ``[W_ih | W_hh]`` transposed.
-        bias: ``(4 * hidden_size,)``, ``b_ih + b_hh``.
+        weight: ``[W_ih | W_hh]``: ``(input + hidden, 4 * hidden)`` when ``rows`` is False (one
+            row per call), else ``(4 * hidden, input + hidden)``.
+        bias: ``b_ih + b_hh``: ``(4 * hidden,)``, or ``(4 * hidden, 1)`` when ``rows``.
+        rows: Whether the product runs weights-first (several rows per call).
     """
 
     weight: Tensor
     bias: Tensor
+    rows: bool = False
 
     @classmethod
     @torch.no_grad()
-    def of(cls, cell: nn.LSTMCell) -> FusedLSTMCell:
+    def of(cls, cell: nn.LSTMCell, batch_size: int = 1) -> FusedLSTMCell:
         """Fuses ``cell``'s current parameters (a copy: rebuild after training steps)."""
-        weight = torch.cat([cell.weight_ih, cell.weight_hh], 1).t().contiguous()
-        bias = cell.bias_ih + cell.bias_hh if cell.bias else weight.new_zeros(weight.shape[1])
-        return cls(weight, bias)
+        weight = torch.cat([cell.weight_ih, cell.weight_hh], 1)  # (4H, K)
+        bias = cell.bias_ih + cell.bias_hh if cell.bias else weight.new_zeros(weight.shape[0])
+        if batch_size > 1:
+            return cls(weight.contiguous(), bias[:, None].contiguous(), rows=True)
+        return cls(weight.t().contiguous(), bias)
 
     def __call__(
         self, inputs: Sequence[Tensor], state: tuple[Tensor, Tensor]
@@ -50,7 +60,11 @@ class FusedLSTMCell:
             state: ``(h, c)``, each ``(B, hidden_size)``.
         """
         h, c = state
-        gates = torch.addmm(self.bias, torch.cat([*inputs, h], -1), self.weight)
+        x = torch.cat([*inputs, h], -1)
+        if self.rows:
+            gates = torch.addmm(self.bias, self.weight, x.t()).t()
+        else:
+            gates = torch.addmm(self.bias, x, self.weight)
         i, f, g, o = gates.chunk(4, -1)  # nn.LSTMCell's gate order
         c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
         return torch.sigmoid(o) * torch.tanh(c), c

@@ -230,7 +230,7 @@ class Decoder(nn.Module):
             self.attention.init_state(memory, lengths),
         )
 
-    def inference_cells(self) -> tuple[FusedLSTMCell, FusedLSTMCell] | None:
+    def inference_cells(self, batch_size: int = 1) -> tuple[FusedLSTMCell, FusedLSTMCell] | None:
         """The cells as inference runs them: fused, or None to call the cell modules.
 
         Fused: one product per cell and step (:mod:`cospeech.nn.fused`). Cells that are not
@@ -239,7 +239,10 @@ class Decoder(nn.Module):
         cells = (self.attention_rnn, self.decoder_rnn)
         if not all(type(cell) is nn.LSTMCell for cell in cells):
             return None
-        return FusedLSTMCell.of(self.attention_rnn), FusedLSTMCell.of(self.decoder_rnn)
+        return (
+            FusedLSTMCell.of(self.attention_rnn, batch_size),
+            FusedLSTMCell.of(self.decoder_rnn, batch_size),
+        )
 
     def step(
         self,
@@ -329,17 +332,18 @@ class Decoder(nn.Module):
         # long-lived tensors between the steps' large temporaries fragment the allocator's heap
         # (gigabytes over a 10-minute clip).
         buffer = None if torch.is_grad_enabled() else memory.new_empty(batch, steps, self.out_dim)
-        cells = None if torch.is_grad_enabled() else self.inference_cells()
+        cells = None if torch.is_grad_enabled() else self.inference_cells(batch)
         previous = go
+        # Which steps are fed the target, drawn once: no host sync inside the loop.
+        feed = [targets is not None] * steps
+        if targets is not None and teacher_forcing < 1.0:
+            device = memory.device if generator is None else generator.device
+            feed = (
+                torch.rand(steps, generator=generator, device=device) < teacher_forcing
+            ).tolist()
+            feed[0] = True  # the go frame
         for t in range(steps):
-            if targets is not None and (
-                teacher_forcing >= 1.0
-                or t == 0
-                or float(torch.rand((), generator=generator)) < teacher_forcing
-            ):
-                frame = fed[:, t]
-            else:
-                frame = self.prenet(previous, prenet_dropout, generator)
+            frame = fed[:, t] if feed[t] else self.prenet(previous, prenet_dropout, generator)
             previous, weights, state = self.step(frame, memory, processed, state, t, lengths, cells)
             if buffer is None:
                 outputs.append(previous)
