@@ -70,5 +70,9 @@ class CheckpointError(InputFileError):
     """A checkpoint is unreadable, incomplete, or names parts that are not registered."""
 
 
+class TrainingError(CospeechError, RuntimeError):
+    """Training cannot go on safely (a non-finite loss); the message names the step and batch."""
+
+
 class MotionError(CospeechError, ValueError):
     """Motion data does not fit the skeleton or representation it is used with."""

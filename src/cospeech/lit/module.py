@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import lightning
@@ -10,7 +11,7 @@ from torch import Tensor
 
 from cospeech.bundle import BUNDLE_KEY
 from cospeech.data.datamodule import GestureBatch
-from cospeech.errors import ConfigError
+from cospeech.errors import ConfigError, TrainingError
 from cospeech.losses import WeightedSum, preset_loss
 from cospeech.models import GestureOutput, Tacotron2Gesture
 
@@ -36,6 +37,9 @@ class GestureModule(lightning.LightningModule):
         lr: Adam learning rate (1e-4).
         weight_decay: Adam weight decay (1e-6).
         teacher_forcing: Probability of feeding the target frame (1: always, as the seed).
+        nonfinite: What a non-finite training loss does: ``"raise"`` stops training with a
+            :class:`~cospeech.errors.TrainingError` naming the step and the batch's clips,
+            before the weights are touched; ``"skip"`` leaves the batch out with a warning.
         normalize_motion: Train on motion z-scored with the training set's per-channel mean and
             std (taken from the DataModule at fit time and stored in the checkpoint); outputs
             are mapped back. The seed, and so the preset, train on the raw exp-maps (False);
@@ -55,9 +59,13 @@ class GestureModule(lightning.LightningModule):
         weight_decay: float = 1e-6,
         teacher_forcing: float = 1.0,
         normalize_motion: bool = False,
+        nonfinite: str = "raise",
     ) -> None:
         super().__init__()
+        if nonfinite not in ("raise", "skip"):
+            raise ConfigError(f"model.nonfinite: expected 'raise' or 'skip', got {nonfinite!r}")
         self.save_hyperparameters()
+        self.nonfinite = nonfinite
         self.model = Tacotron2Gesture(**(network or {}))
         out_dim = self.model.decoder.out_dim
         self.normalize_motion = normalize_motion
@@ -133,8 +141,23 @@ class GestureModule(lightning.LightningModule):
             self.log(f"{stage}/{name}", value, batch_size=size, sync_dist=sync)
         return total, output
 
-    def training_step(self, batch: GestureBatch, batch_index: int) -> Tensor:  # noqa: D102
-        return self._loss(batch, "train")[0]
+    def training_step(self, batch: GestureBatch, batch_index: int) -> Tensor | None:
+        """The loss of a batch; a non-finite one raises or skips (see ``nonfinite``)."""
+        loss = self._loss(batch, "train")[0]
+        if bool(torch.isfinite(loss)):
+            return loss
+        clips = ", ".join(batch.names[:4]) + (" ..." if len(batch.names) > 4 else "")
+        message = (
+            f"non-finite training loss ({float(loss)}) at step {self.global_step}, batch "
+            f"{batch_index} (clips {clips})"
+        )
+        if self.nonfinite == "skip":
+            warnings.warn(f"{message}; batch skipped", stacklevel=2)
+            return None  # Lightning then skips the backward pass and the optimizer step
+        raise TrainingError(
+            f"{message}; the weights were not updated with it. Check those clips' features, "
+            "lower model.lr, or set model.nonfinite: skip to leave such batches out"
+        )
 
     def validation_step(self, batch: GestureBatch, batch_index: int) -> Tensor:
         """Teacher-forced loss; the first batch's first alignment is logged as an image."""
