@@ -91,6 +91,12 @@ class LocationSensitiveAttention(ContentAttention):
         return self.location_dense(self.location_conv(stacked).transpose(1, 2))
 
 
+def _rows(x: Tensor, rows: Tensor) -> Tensor:
+    """``(B, T, D)`` -> ``(B, W, D)``: the flattened-batch ``rows`` (``B * W`` of them)."""
+    batch, _, dim = x.shape
+    return x.reshape(-1, dim).index_select(0, rows).view(batch, -1, dim)
+
+
 @ATTENTIONS.register("locality_constrained")
 class LocalityConstrainedAttention(LocationSensitiveAttention):
     """Location-sensitive attention restricted to encoder frames ``[t - W, t + W]`` (the preset).
@@ -167,13 +173,14 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         )
         location = F.conv1d(previous, self.location_conv.weight)  # (B, F, width): no padding
         location = self.location_dense(location.transpose(1, 2))
-        window_memory = processed_memory.gather(
-            1, index[..., None].expand(-1, -1, processed_memory.shape[2])
-        )
+        # Window rows by index_select on the flattened batch: several times faster than a
+        # gather with an index expanded over the feature dimension (8 vs 50 us at 61 x 512).
+        rows = (index + torch.arange(batch, device=index.device)[:, None] * max_len).reshape(-1)
+        window_memory = _rows(processed_memory, rows)
         hidden = self.query(query)[:, None, :] + location + window_memory
         energies = self.v(torch.tanh(hidden)).squeeze(-1).masked_fill(~valid, -torch.inf)
         window_weights = F.softmax(energies, dim=1) * valid
-        values = memory.gather(1, index[..., None].expand(-1, -1, memory.shape[2]))
+        values = _rows(memory, rows)
         context = torch.bmm(window_weights[:, None, :], values).squeeze(1)
         weights = memory.new_zeros(batch, max_len).scatter_add(1, index, window_weights)
         return context, weights, AttentionState(weights, state.cumulative + weights)
