@@ -9,25 +9,11 @@ from __future__ import annotations
 
 import argparse
 import platform
-import time
 
 import torch
-from seedway import seed_way
-from torch import Tensor
+from seedway import best_seconds, seed_way
 
 from cospeech.models import Tacotron2Gesture
-
-
-def generate_seconds(
-    model: Tacotron2Gesture, inputs: Tensor, repeat: int = 1
-) -> tuple[float, Tensor]:
-    """Best of ``repeat`` runs (the machine is shared: the minimum is the least disturbed)."""
-    best = float("inf")
-    for _ in range(repeat):
-        start = time.perf_counter()
-        out = model.generate(inputs, prenet_dropout=False, keep_alignments=False)
-        best = min(best, time.perf_counter() - start)
-    return best, out.postnet
 
 
 def main() -> None:
@@ -43,12 +29,12 @@ def main() -> None:
     header = ["frames", "cospeech s", "seed way s", "ratio", "max diff", "ms/frame"]
     print("".join(f"{h:>12}" for h in header))
     for model in (ours, seed):  # warm-up: first calls pay for library initialisation
-        generate_seconds(model, torch.randn(1, 100, 427))
+        best_seconds(model, torch.randn(1, 100, 427))
     for frames in args.frames:
         inputs = torch.randn(1, frames, 427)
         repeat = args.repeat if frames < 10_000 else 1
-        t_ours, y_ours = generate_seconds(ours, inputs, repeat)
-        t_seed, y_seed = generate_seconds(seed, inputs, repeat)
+        t_ours, y_ours = best_seconds(ours, inputs, repeat)
+        t_seed, y_seed = best_seconds(seed, inputs, repeat)
         diff = (y_ours - y_seed).abs().max().item()
         row = [
             f"{frames}",

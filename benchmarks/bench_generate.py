@@ -13,28 +13,16 @@ from __future__ import annotations
 
 import argparse
 import platform
-import time
 
 import roma
 import torch
-from seedway import seed_way
+from seedway import best_seconds, seed_way
 from torch import Tensor
 
 from cospeech.models import Tacotron2Gesture
 from cospeech.nn.quantize import quantize
 
 FPS = 30
-
-
-def seconds(model: Tacotron2Gesture, inputs: Tensor, repeat: int = 1) -> tuple[float, Tensor]:
-    """Best of ``repeat`` (the machine is shared: the minimum is the least disturbed)."""
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        out = model.generate(inputs, prenet_dropout=False, keep_alignments=False).postnet
-        best = min(best, time.perf_counter() - start)
-    assert out is not None
-    return best, out
 
 
 def joint_angle_deviation(a: Tensor, b: Tensor, joints: int = 25) -> tuple[float, float]:
@@ -60,11 +48,11 @@ def main() -> None:
     seed = seed_way(ours)
     int8 = quantize(ours)
     for model in (ours, seed, int8):  # warm-up: first calls pay for library initialisation
-        seconds(model, torch.randn(1, 50, 427))
+        best_seconds(model, torch.randn(1, 50, 427))
 
     x = torch.randn(1, one, 427)
-    t_ours, y_ours = seconds(ours, x, repeat=2)
-    t_seed, y_seed = seconds(seed, x, repeat=2)
+    t_ours, y_ours = best_seconds(ours, x, repeat=2)
+    t_seed, y_seed = best_seconds(seed, x, repeat=2)
     print(f"\n1. one clip of {one} frames, batch of one, fp32")
     row("cospeech s", "seed way s", "ratio", "max diff")
     row(
@@ -75,8 +63,8 @@ def main() -> None:
     )
 
     x_long = torch.randn(1, long_, 427)
-    t_long, _ = seconds(ours, x_long)
-    t_long_seed, _ = seconds(seed, x_long)
+    t_long, _ = best_seconds(ours, x_long)
+    t_long_seed, _ = best_seconds(seed, x_long)
     per_frame_one, per_frame_long = t_ours / one, t_long / long_
     print(f"\n2. one clip of {long_} frames")
     row("cospeech s", "seed way s", "ratio", "ms/frame", "vs 1 clip")
@@ -89,8 +77,8 @@ def main() -> None:
     )
 
     batch = torch.randn(clips, one, 427)
-    t_batch, y_batch = seconds(ours, batch)
-    _, y_first = seconds(ours, batch[:1])
+    t_batch, y_batch = best_seconds(ours, batch)
+    _, y_first = best_seconds(ours, batch[:1])
     print(f"\n3. {clips} clips of {one} frames in one call (the baseline loops clips)")
     row("cospeech clips/s", "seed clips/s", "ratio", "item 0 vs alone")
     row(
@@ -100,7 +88,7 @@ def main() -> None:
         f"{(y_batch[:1] - y_first).abs().max():.1e}",
     )
 
-    t_int8, y_int8 = seconds(int8, x, repeat=2)
+    t_int8, y_int8 = best_seconds(int8, x, repeat=2)
     mean_deg, max_deg = joint_angle_deviation(y_int8, y_ours)
     print(f"\n4. int8 dynamic quantisation, one clip of {one} frames, batch of one")
     row("int8 s", "fp32 s", "speed-up", "mean dev deg", "max dev deg")

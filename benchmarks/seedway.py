@@ -1,4 +1,4 @@
-"""The seed's way of generating, written here as the benchmarks' baseline.
+"""The seed's way of generating, written here as the benchmarks' baseline (and their timer).
 
 The seed's code (cjerry1243/Tacotron2-SpeechGesture) decodes one clip at a time, computes
 location-sensitive attention over the whole clip at every step and masks it with a window it
@@ -8,6 +8,8 @@ so the outputs) are shared with the model measured against them.
 """
 
 from __future__ import annotations
+
+import time
 
 import torch
 from torch import Tensor
@@ -72,3 +74,17 @@ def seed_way(model: Tacotron2Gesture, fused_cells: bool = False) -> Tacotron2Ges
     ).eval()
     baseline.load_state_dict(model.state_dict())
     return baseline
+
+
+def best_seconds(model: Tacotron2Gesture, inputs: Tensor, repeat: int = 1) -> tuple[float, Tensor]:
+    """Best of ``repeat`` free-running runs, and the postnet output (dropout off, no alignments).
+
+    The machine is shared: the minimum is the least disturbed run.
+    """
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = model.generate(inputs, prenet_dropout=False, keep_alignments=False).postnet
+        best = min(best, time.perf_counter() - start)
+    assert out is not None
+    return best, out

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -80,17 +80,16 @@ def _cmd_synthetic(args: argparse.Namespace) -> int:
 
 def _generation_inputs(args: argparse.Namespace) -> tuple[list[GenerationInput], bool]:
     """The clips a ``generate`` call names, and whether the output is a folder."""
-    from cospeech.data.genea2022 import Genea2022Dataset
     from cospeech.errors import ConfigError, InputFileError
-    from cospeech.generate import GenerationInput
+    from cospeech.generate import GenerationInput, dataset_inputs
 
     if args.data is not None:
-        entries, problems = Genea2022Dataset(args.data).entries(args.split)
+        items, problems = dataset_inputs(args.data, args.split)
         for problem in problems:
             print(f"cospeech: warning: {problem}", file=sys.stderr)
-        if not entries:
+        if not items:
             raise ConfigError(f"{args.data}: no clips in split {args.split!r}")
-        return [GenerationInput(e.wav, e.tsv, e.speaker, e.name) for e in entries], True
+        return items, True
     if args.wav is None:
         raise ConfigError("generate: give --wav (a file or a folder) or --data with --split")
     wav = Path(args.wav)
@@ -253,28 +252,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
-    try:
-        return int(args.func(args))
-    except CospeechError as exc:
-        if args.debug:
-            raise
-        print(f"cospeech: error: {exc}", file=sys.stderr)
-        return 1
+    return _reporting(lambda: int(args.func(args)), args.debug, "cospeech")
 
 
 def _lightning(argv: list[str]) -> int:
-    debug = "--debug" in argv
-    argv = [a for a in argv if a != "--debug"]
-    try:
+    def run() -> int:
         from cospeech.lit.cli import run_lightning_cli
 
-        run_lightning_cli(argv)
+        run_lightning_cli([a for a in argv if a != "--debug"])
+        return 0
+
+    return _reporting(run, "--debug" in argv, f"cospeech {argv[0]}")
+
+
+def _reporting(command: Callable[[], int], debug: bool, prog: str) -> int:
+    """Runs ``command``; an input error prints one line and gives status 1 (raised: --debug)."""
+    try:
+        return command()
     except CospeechError as exc:
         if debug:
             raise
-        print(f"cospeech {argv[0]}: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         return 1
-    return 0
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ import numpy as np
 
 from cospeech.data.datamodule import GestureDataModule
 from cospeech.data.synthetic import write_synthetic_corpus
-from cospeech.generate import GenerationInput, Generator
+from cospeech.generate import Generator, dataset_inputs
 
 __all__ = ["DemoResult", "heldout_error", "run_demo"]
 
@@ -49,19 +49,13 @@ def heldout_error(
     data.setup()
     train = [c.motion for c in data.clips["trn"] if c.motion is not None]
     mean_pose = np.concatenate(train).mean(axis=0)
-    clips = [c for c in data.clips[split] if c.motion is not None]
-    items = [
-        GenerationInput(
-            corpus / split / "wav" / f"{c.name}.wav",
-            corpus / split / "tsv" / f"{c.name}.tsv",
-            c.speaker,
-        )
-        for c in clips
-    ]
+    clips = {c.name: c for c in data.clips[split] if c.motion is not None}
+    items = [item for item in dataset_inputs(corpus, split)[0] if item.label in clips]
     rep = generator.representation
     joints = slice(0, rep.dim - (3 if rep.root_slice is not None else 0))
     model, baseline = [], []
-    for clip, motion in zip(clips, generator.generate_many(items), strict=True):
+    for item, motion in zip(items, generator.generate_many(items), strict=True):
+        clip = clips[item.label]
         assert clip.motion is not None
         n = min(len(clip.motion), motion.n_frames)
         predicted = rep.encode(motion)[:n, joints]
@@ -115,14 +109,7 @@ def run_demo(
 
     generator = Generator.from_checkpoint(checkpoint)
     generated_dir = out / "generated"
-    tests = sorted((corpus / "tst" / "wav").glob("*.wav"))
-    data = GestureDataModule(str(cache), train_splits=[], val_splits=[], test_splits=["tst"])
-    data.setup()
-    speakers = {c.name: c.speaker for c in data.clips["tst"]}
-    items = [
-        GenerationInput(w, corpus / "tst" / "tsv" / f"{w.stem}.tsv", speakers.get(w.stem))
-        for w in tests
-    ]
+    items, _ = dataset_inputs(corpus, "tst")
     for path in generated_dir.glob("*.bvh"):  # a rerun of the demo regenerates
         path.unlink()
     generated = generator.generate_to_folder(items, generated_dir, progress=False)

@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from cospeech.bundle import BUNDLE_KEY, bundle_pipeline, bundle_representation
 from cospeech.data.clip import SAMPLE_RATE, Clip
 from cospeech.data.datamodule import collate_clips
+from cospeech.data.genea2022 import Genea2022Dataset
 from cospeech.errors import CheckpointError, CospeechError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.models import Tacotron2Gesture
@@ -37,7 +38,7 @@ from cospeech.motion.postprocess import savgol_smooth
 from cospeech.nn.quantize import quantize as quantize_model
 from cospeech.registry import registered_only
 
-__all__ = ["GenerationInput", "Generator", "decode_output", "load_checkpoint"]
+__all__ = ["GenerationInput", "Generator", "dataset_inputs", "decode_output", "load_checkpoint"]
 
 Path_ = str | PathLike[str]
 
@@ -57,6 +58,16 @@ class GenerationInput:
         if self.name is not None:
             return self.name
         return self.wav.name if isinstance(self.wav, Clip) else Path(self.wav).stem
+
+
+def dataset_inputs(root: Path_, split: str) -> tuple[list[GenerationInput], list[str]]:
+    """The clips of a GENEA 2022-layout split as inputs (speakers from its metadata).
+
+    Returns:
+        The inputs, and the problems the dataset reader found (missing files and such).
+    """
+    entries, problems = Genea2022Dataset(root).entries(split)
+    return [GenerationInput(e.wav, e.tsv, e.speaker, e.name) for e in entries], problems
 
 
 def load_checkpoint(path: Path_) -> dict[str, Any]:

@@ -19,7 +19,7 @@ from torch import Tensor
 from cospeech.errors import CheckpointError
 from cospeech.models.tacotron2_gesture import Tacotron2Gesture
 from cospeech.nn.attention import LocalityConstrainedAttention
-from cospeech.nn.tacotron2 import Encoder, Postnet
+from cospeech.nn.tacotron2 import Encoder, PaddingMasked, Postnet
 
 __all__ = [
     "ReferenceCheckpointError",
@@ -33,14 +33,17 @@ class ReferenceCheckpointError(CheckpointError):
     """A checkpoint does not match the seed's Tacotron2."""
 
 
-class _SeedPaddingEncoder(Encoder):
+class _KeepPadding(PaddingMasked):
     def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
-        return x
+        return x  # the seed's convolutions read whatever lies past the length
 
 
-class _SeedPaddingPostnet(Postnet):
-    def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
-        return x
+class _SeedPaddingEncoder(_KeepPadding, Encoder):
+    pass
+
+
+class _SeedPaddingPostnet(_KeepPadding, Postnet):
+    pass
 
 
 class SeedPaddingTacotron2Gesture(Tacotron2Gesture):

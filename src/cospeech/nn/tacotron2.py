@@ -17,7 +17,7 @@ from torch import Tensor, nn
 from cospeech.nn.attention.base import Attention, AttentionState, length_mask
 from cospeech.nn.fused import FusedLSTMCell
 
-__all__ = ["Decoder", "DecoderState", "Encoder", "Postnet", "Prenet"]
+__all__ = ["Decoder", "DecoderState", "Encoder", "PaddingMasked", "Postnet", "Prenet"]
 
 
 class Prenet(nn.Module):
@@ -62,11 +62,19 @@ class ConvBlock(nn.Module):
         return self.norm(self.conv(x))
 
 
-def _zero_padding(x: Tensor, valid: Tensor) -> Tensor:
-    return x * valid
+class PaddingMasked(nn.Module):
+    """Convolution stacks that zero the frames past each length before every convolution.
+
+    Subclasses override :meth:`mask_padding` to compute padded batches differently (the seed's
+    arithmetic: ``cospeech.models.reference``).
+    """
+
+    def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
+        """``(B, C, T)`` zeroed where ``valid`` ``(B, 1, T)`` is False, before a convolution."""
+        return x * valid
 
 
-class Encoder(nn.Module):
+class Encoder(PaddingMasked):
     """Input prenet, convolutions with BatchNorm/ReLU/dropout, and a BiLSTM (packed by length).
 
     Frames past each length are zeroed before every convolution (:meth:`mask_padding`), so an
@@ -97,10 +105,6 @@ class Encoder(nn.Module):
         self.lstm = nn.LSTM(dim, dim // 2, batch_first=True, bidirectional=True)
         self.dropout = dropout
 
-    def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
-        """``(B, C, T)`` zeroed where ``valid`` ``(B, 1, T)`` is False, before a convolution."""
-        return _zero_padding(x, valid)
-
     def forward(
         self,
         inputs: Tensor,
@@ -123,7 +127,7 @@ class Encoder(nn.Module):
         return padded
 
 
-class Postnet(nn.Module):
+class Postnet(PaddingMasked):
     """Convolutions refining the decoder output; the model adds the result (residual).
 
     Args:
@@ -148,10 +152,6 @@ class Postnet(nn.Module):
             ConvBlock(a, b, kernel_size) for a, b in itertools.pairwise(sizes)
         )
         self.dropout = dropout
-
-    def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
-        """``(B, C, T)`` zeroed where ``valid`` ``(B, 1, T)`` is False, before a convolution."""
-        return _zero_padding(x, valid)
 
     def forward(self, x: Tensor, lengths: Tensor | None = None) -> Tensor:
         """``(B, T, dim)`` -> ``(B, T, dim)`` correction.
