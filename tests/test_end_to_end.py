@@ -79,6 +79,16 @@ def test_batched_generation_equals_one_at_a_time(trained, corpus):
         np.testing.assert_allclose(a.channels, b.channels, atol=1e-4)
 
 
+def test_a_loaded_clip_takes_the_speaker_of_its_input(trained, corpus):
+    from cospeech.data.clip import Clip
+    from cospeech.generate import GenerationInput
+
+    generator = Generator.from_checkpoint(trained)
+    clip = Clip.from_files(corpus / "tst" / "wav" / f"{TST}.wav")
+    assert generator.clip(GenerationInput(clip, speaker=2)).speaker == 2
+    assert generator.clip(GenerationInput(clip)).speaker is None
+
+
 def test_folder_generation_skips_finished_files(trained, corpus, tmp_path, capsys):
     argv = ["generate", "--checkpoint", str(trained), "--data", str(corpus), "--split", "tst"]
     assert main([*argv, "-o", str(tmp_path), "--quiet"]) == 0

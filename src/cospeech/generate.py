@@ -15,6 +15,7 @@ only.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -207,9 +208,14 @@ class Generator:
 
     # ----------------------------------------------------------------------------------------
     def clip(self, item: GenerationInput) -> Clip:
-        """The clip of an input, loaded at the pipeline's sample rate."""
+        """The clip of an input, loaded at the pipeline's sample rate.
+
+        An input's speaker, when it names one, replaces the speaker of a clip given loaded.
+        """
         if isinstance(item.wav, Clip):
-            return item.wav
+            if item.speaker is None:
+                return item.wav
+            return dataclasses.replace(item.wav, speaker=item.speaker)
         return Clip.from_files(item.wav, item.tsv, item.speaker, sample_rate=self.sample_rate)
 
     def features(self, clip: Clip) -> NDArray[np.float32]:
