@@ -1,0 +1,62 @@
+"""Objective metrics of generated gestures, on global joint positions.
+
+Jerk and acceleration (GENEA's definitions), speed histograms and their Hellinger distance,
+Fréchet Gesture Distance with a trainable autoencoder, beat consistency, diversity and per-joint
+error; :func:`evaluate_folders` computes them all for ``cospeech evaluate``.
+"""
+
+from cospeech.metrics.beats import audio_onsets, beat_consistency, motion_beats
+from cospeech.metrics.diversity import average_pairwise_distance, joint_mae, l1_diversity
+from cospeech.metrics.evaluate import EvaluationReport, Stat, evaluate, evaluate_folders
+from cospeech.metrics.fgd import (
+    FGDModel,
+    MotionAutoencoder,
+    frechet_distance,
+    frechet_gesture_distance,
+    motion_windows,
+    train_fgd_model,
+)
+from cospeech.metrics.histogram import hellinger_distance, speed_histograms
+from cospeech.metrics.kinematic import (
+    average_acceleration,
+    average_jerk,
+    derivative_norms,
+    mean_std,
+)
+from cospeech.metrics.positions import (
+    JOINT_SETS,
+    PositionSequence,
+    load_folder,
+    load_positions,
+    motion_positions,
+)
+
+__all__ = [
+    "JOINT_SETS",
+    "EvaluationReport",
+    "FGDModel",
+    "MotionAutoencoder",
+    "PositionSequence",
+    "Stat",
+    "audio_onsets",
+    "average_acceleration",
+    "average_jerk",
+    "average_pairwise_distance",
+    "beat_consistency",
+    "derivative_norms",
+    "evaluate",
+    "evaluate_folders",
+    "frechet_distance",
+    "frechet_gesture_distance",
+    "hellinger_distance",
+    "joint_mae",
+    "l1_diversity",
+    "load_folder",
+    "load_positions",
+    "mean_std",
+    "motion_beats",
+    "motion_positions",
+    "motion_windows",
+    "speed_histograms",
+    "train_fgd_model",
+]

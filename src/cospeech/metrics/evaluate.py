@@ -1,0 +1,295 @@
+"""Score a set of generated motions against natural motion: every metric, one report.
+
+:func:`evaluate` works on positions already loaded; :func:`evaluate_folders` reads two folders of
+BVH (and optionally the speech) and is what ``cospeech evaluate`` runs. Clips pair up by file stem
+for the paired metrics (per-joint error); the distribution metrics use every clip of each side.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cospeech.atomic import atomic_path
+from cospeech.errors import InputFileError
+from cospeech.metrics.beats import audio_onsets, beat_consistency, motion_beats
+from cospeech.metrics.diversity import average_pairwise_distance, joint_mae, l1_diversity
+from cospeech.metrics.fgd import FGDModel
+from cospeech.metrics.histogram import hellinger_distance, speed_histograms
+from cospeech.metrics.kinematic import average_acceleration, average_jerk, mean_std
+from cospeech.metrics.positions import PositionSequence, load_folder
+
+__all__ = ["EvaluationReport", "Stat", "evaluate", "evaluate_folders"]
+
+
+@dataclass(frozen=True)
+class Stat:
+    """A metric's value over a set: mean, population std (nan for one value), count."""
+
+    mean: float
+    std: float
+    n: int
+
+    @classmethod
+    def of(cls, values: Sequence[float]) -> Stat:
+        """The statistic of ``values``, ignoring nans."""
+        kept = [v for v in values if not math.isnan(v)]
+        if not kept:
+            return cls(float("nan"), float("nan"), 0)
+        m, s = mean_std(kept)
+        return cls(m, s if len(kept) > 1 else float("nan"), len(kept))
+
+    def format(self) -> str:
+        """``mean ± std`` with 4 significant digits, ``-`` when empty."""
+        if self.n == 0:
+            return "-"
+        if math.isnan(self.std):
+            return f"{self.mean:.4g}"
+        return f"{self.mean:.4g} ± {self.std:.3g}"
+
+
+@dataclass
+class EvaluationReport:
+    """The scores of one evaluation.
+
+    Attributes:
+        metrics: ``{metric: {"generated": Stat, "natural": Stat}}``; comparison metrics (those
+            of generated *against* natural) have only ``"generated"``.
+        clips: ``{metric: {clip: value}}`` per-clip values of the per-clip metrics.
+        per_joint: ``{metric: {joint: value}}`` for the per-joint metrics.
+        histograms: ``{"edges", "generated", "natural"}`` speed histograms pooled over joints.
+        settings: What was evaluated and how (folders, joints, fps, FGD models...).
+    """
+
+    metrics: dict[str, dict[str, Stat]] = field(default_factory=dict)
+    clips: dict[str, dict[str, float]] = field(default_factory=dict)
+    per_joint: dict[str, dict[str, float]] = field(default_factory=dict)
+    histograms: dict[str, list[float]] = field(default_factory=dict)
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def table(self) -> str:
+        """A plain-text table: one row per metric, generated and natural columns."""
+        rows = [("metric", "generated", "natural")]
+        for name, sides in self.metrics.items():
+            nat = sides.get("natural")
+            rows.append((name, sides["generated"].format(), "" if nat is None else nat.format()))
+        widths = [max(len(r[i]) for r in rows) for i in range(3)]
+        lines = [
+            "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows
+        ]
+        lines.insert(1, "  ".join("-" * w for w in widths))
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values (nan as None), for JSON."""
+
+        def stat(s: Stat) -> dict[str, float | int | None]:
+            return {
+                "mean": None if math.isnan(s.mean) else s.mean,
+                "std": None if math.isnan(s.std) else s.std,
+                "n": s.n,
+            }
+
+        return {
+            "metrics": {
+                m: {side: stat(s) for side, s in sides.items()} for m, sides in self.metrics.items()
+            },
+            "clips": self.clips,
+            "per_joint": self.per_joint,
+            "histograms": self.histograms,
+            "settings": self.settings,
+        }
+
+    def write_json(self, path: str | PathLike[str]) -> None:
+        """Writes :meth:`to_dict` as JSON (atomically)."""
+        with atomic_path(path) as tmp:
+            tmp.write_text(json.dumps(self.to_dict(), indent=2, allow_nan=False, default=str))
+
+    def write_csv(self, path: str | PathLike[str]) -> None:
+        """Writes one row per metric and side: ``metric,set,mean,std,n`` (atomically)."""
+        with atomic_path(path) as tmp, open(tmp, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["metric", "set", "mean", "std", "n"])
+            for name, sides in self.metrics.items():
+                for side, s in sides.items():
+                    w.writerow([name, side, _num(s.mean), _num(s.std), s.n])
+
+
+def _num(x: float) -> str:
+    return "" if math.isnan(x) else repr(x)
+
+
+def _check_same_joints(
+    generated: Sequence[PositionSequence], natural: Sequence[PositionSequence]
+) -> None:
+    ref = natural[0]
+    for s in [*generated, *natural]:
+        if s.joints != ref.joints:
+            raise InputFileError(
+                f"clip {s.name!r} has joints {len(s.joints)} ({', '.join(s.joints[:3])}, ...), "
+                f"clip {ref.name!r} has {len(ref.joints)} ({', '.join(ref.joints[:3])}, ...); "
+                "expected the same joints everywhere (choose a joint set with --joints)"
+            )
+        if abs(s.fps - ref.fps) > 1e-6:
+            raise InputFileError(
+                f"clip {s.name!r} is at {s.fps:g} fps, {ref.name!r} at {ref.fps:g}; "
+                "expected one rate"
+            )
+
+
+def evaluate(
+    generated: Sequence[PositionSequence],
+    natural: Sequence[PositionSequence],
+    audio: dict[str, NDArray[np.float64]] | None = None,
+    fgd_models: Sequence[tuple[str, FGDModel]] = (),
+    bin_width: float = 2.5,
+    max_speed: float = 250.0,
+    diversity_window: int = 30,
+) -> EvaluationReport:
+    """Every metric of ``generated`` against ``natural``.
+
+    Args:
+        generated: Generated clips' positions.
+        natural: Natural clips' positions (the same joints).
+        audio: ``{clip: onset times (s)}`` for beat consistency; clips without are skipped.
+        fgd_models: ``(label, model)`` pairs; each gives one FGD row.
+        bin_width: Speed histogram bin width, units/s.
+        max_speed: Speed histogram last edge, units/s.
+        diversity_window: Frames per window of the diversity metrics.
+    """
+    if not generated or not natural:
+        raise ValueError("evaluate needs at least one generated and one natural clip")
+    _check_same_joints(generated, natural)
+    fps = natural[0].fps
+    sets = {"generated": generated, "natural": natural}
+    report = EvaluationReport()
+    report.settings = {"fps": fps, "joints": list(natural[0].joints)}
+    units = {"jerk": "units/s^3", "acceleration": "units/s^2"}
+    for metric, fn in (("jerk", average_jerk), ("acceleration", average_acceleration)):
+        name = f"{metric} ({units[metric]})"
+        report.metrics[name] = {}
+        for side, seqs in sets.items():
+            values = {s.name: fn(s.positions, fps) for s in seqs}
+            report.metrics[name][side] = Stat.of(list(values.values()))
+            report.clips[f"{name} [{side}]"] = values
+
+    hist_g, edges = speed_histograms([s.positions for s in generated], fps, bin_width, max_speed)
+    hist_n, _ = speed_histograms([s.positions for s in natural], fps, bin_width, max_speed)
+    per_joint = hellinger_distance(hist_g, hist_n)
+    report.metrics["hellinger (speed)"] = {"generated": Stat.of(per_joint.tolist())}
+    report.per_joint["hellinger (speed)"] = dict(
+        zip(natural[0].joints, per_joint.tolist(), strict=True)
+    )
+    report.histograms = {
+        "edges": edges.tolist(),
+        "generated": hist_g.mean(0).tolist(),
+        "natural": hist_n.mean(0).tolist(),
+    }
+
+    for label, model in fgd_models:
+        if model.joints != natural[0].joints:
+            raise InputFileError(
+                f"FGD model {label!r} was trained on {len(model.joints)} joints, the motion has "
+                f"{len(natural[0].joints)}; expected the same joint set (see --joints)"
+            )
+        fgd = model.distance([s.positions for s in generated], [s.positions for s in natural])
+        report.metrics[f"fgd ({label}, {model.window} fr)"] = {"generated": Stat(fgd, math.nan, 1)}
+
+    if audio:
+        name = "beat consistency"
+        report.metrics[name] = {}
+        for side, seqs in sets.items():
+            values = {
+                s.name: beat_consistency(audio[s.name], motion_beats(s.positions, fps))
+                for s in seqs
+                if s.name in audio
+            }
+            report.metrics[name][side] = Stat.of(list(values.values()))
+            report.clips[f"{name} [{side}]"] = values
+
+    for name, spread in (("l1 diversity", l1_diversity), ("apd", average_pairwise_distance)):
+        report.metrics[name] = {
+            side: Stat(spread([s.positions for s in seqs], diversity_window), math.nan, 1)
+            for side, seqs in sets.items()
+        }
+
+    by_name = {s.name: s for s in natural}
+    pairs = [(g, by_name[g.name]) for g in generated if g.name in by_name]
+    if pairs:
+        errors = np.stack([joint_mae(g.positions, n.positions) for g, n in pairs])  # (P, J)
+        report.metrics["joint mae (units)"] = {"generated": Stat.of(errors.mean(1).tolist())}
+        report.clips["joint mae (units)"] = {
+            g.name: float(e) for (g, _), e in zip(pairs, errors.mean(1), strict=True)
+        }
+        report.per_joint["joint mae (units)"] = dict(
+            zip(natural[0].joints, errors.mean(0).tolist(), strict=True)
+        )
+    report.settings["paired clips"] = len(pairs)
+    return report
+
+
+def evaluate_folders(
+    generated: str | PathLike[str],
+    natural: str | PathLike[str],
+    audio: str | PathLike[str] | None = None,
+    fgd: Sequence[str | PathLike[str]] = (),
+    joints: str | Sequence[str] | None = None,
+    progress: bool = False,
+    **options: Any,
+) -> EvaluationReport:
+    """Reads ``generated/*.bvh`` and ``natural/*.bvh`` (and ``audio/<stem>.wav``) and scores them.
+
+    Args:
+        generated: Folder of generated BVH.
+        natural: Folder of natural BVH.
+        audio: Folder of the speech, for beat consistency.
+        fgd: FGD model files (``cospeech evaluate train-fgd``); each gives one FGD row.
+        joints: ``"all"``, ``"full"``, ``"upper"`` or a list of joint names.
+        progress: tqdm bars while reading.
+        **options: Passed to :func:`evaluate`.
+    """
+    from tqdm import tqdm
+
+    gen = load_folder(generated, joints, progress, desc="read generated")
+    nat = load_folder(natural, joints, progress, desc="read natural")
+    onsets: dict[str, NDArray[np.float64]] = {}
+    if audio is not None:
+        audio_dir = Path(audio)
+        if not audio_dir.is_dir():
+            raise InputFileError("audio folder not found", audio_dir)
+        names = sorted({s.name for s in [*gen, *nat]})
+        missing = [n for n in names if not (audio_dir / f"{n}.wav").is_file()]
+        if len(missing) == len(names):
+            raise InputFileError(
+                f"no <clip>.wav for any clip (e.g. {names[0]}.wav); expected the speech of the "
+                "clips by file stem",
+                audio_dir,
+            )
+        if missing:
+            warnings.warn(
+                f"{audio_dir}: no audio for {len(missing)} clip(s) ({', '.join(missing[:3])}"
+                f"{' ...' if len(missing) > 3 else ''}); beat consistency skips them",
+                stacklevel=2,
+            )
+        for n in tqdm([n for n in names if n not in missing], desc="onsets", disable=not progress):
+            onsets[n] = audio_onsets(audio_dir / f"{n}.wav")
+    models = [(Path(p).stem, FGDModel.load(p)) for p in fgd]
+    report = evaluate(gen, nat, onsets or None, models, **options)
+    report.settings.update(
+        generated=str(generated),
+        natural=str(natural),
+        audio=None if audio is None else str(audio),
+        fgd=[str(p) for p in fgd],
+        clips={"generated": len(gen), "natural": len(nat)},
+    )
+    return report

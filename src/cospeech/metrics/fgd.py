@@ -1,0 +1,311 @@
+"""Fréchet Gesture Distance (Yoon et al., 2020) and its motion autoencoder.
+
+A convolutional autoencoder learns to reconstruct windows of natural joint positions; its
+bottleneck is the feature space. FGD is the Fréchet distance between Gaussians fitted to the
+features of generated and of natural windows. Our autoencoder is trainable on any dataset's
+natural motion (:func:`train_fgd_model`), and its checkpoint carries the window, the joints and
+the normalisation, so one file defines the metric.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from os import PathLike
+from typing import Any
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+from torch import nn
+
+from cospeech.atomic import atomic_path
+from cospeech.errors import CheckpointError
+
+__all__ = [
+    "FGDModel",
+    "MotionAutoencoder",
+    "frechet_distance",
+    "frechet_gesture_distance",
+    "motion_windows",
+    "train_fgd_model",
+]
+
+_FORMAT = "cospeech-fgd-1"
+
+
+def frechet_distance(
+    mu1: NDArray[np.floating],
+    sigma1: NDArray[np.floating],
+    mu2: NDArray[np.floating],
+    sigma2: NDArray[np.floating],
+) -> float:
+    """``||mu1 - mu2||^2 + Tr(S1 + S2 - 2 (S1 S2)^(1/2))`` of two Gaussians.
+
+    ``Tr((S1 S2)^(1/2))`` is computed as ``Tr((A S2 A)^(1/2))`` with ``A = S1^(1/2)``: ``A S2 A`` is
+    symmetric positive semi-definite and similar to ``S1 S2``, so two symmetric eigen-decompositions
+    give it in float64, with no complex parts or iterative ``sqrtm`` to regularise (what the usual
+    scipy.linalg.sqrtm route needs for near-singular covariances).
+    """
+    mu1, mu2 = np.asarray(mu1, np.float64), np.asarray(mu2, np.float64)
+    s1, s2 = np.asarray(sigma1, np.float64), np.asarray(sigma2, np.float64)
+    w1, v1 = np.linalg.eigh((s1 + s1.T) / 2)
+    root1 = (v1 * np.sqrt(np.clip(w1, 0.0, None))) @ v1.T
+    middle = root1 @ ((s2 + s2.T) / 2) @ root1
+    trace_root = np.sqrt(np.clip(np.linalg.eigvalsh((middle + middle.T) / 2), 0.0, None)).sum()
+    diff = mu1 - mu2
+    return float(max(diff @ diff + np.trace(s1) + np.trace(s2) - 2.0 * trace_root, 0.0))
+
+
+def frechet_gesture_distance(
+    features_a: NDArray[np.floating], features_b: NDArray[np.floating]
+) -> float:
+    """Fréchet distance of two sets of feature vectors, ``(N_a, D)`` and ``(N_b, D)``."""
+    a, b = np.asarray(features_a, np.float64), np.asarray(features_b, np.float64)
+    if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1]:
+        raise ValueError(f"features must be (N, D) with the same D, got {a.shape} and {b.shape}")
+    if len(a) < 2 or len(b) < 2:
+        raise ValueError("FGD needs at least two windows on each side")
+    return frechet_distance(a.mean(0), np.cov(a, rowvar=False), b.mean(0), np.cov(b, rowvar=False))
+
+
+def motion_windows(
+    sequences: Sequence[NDArray[np.floating]], window: int, stride: int
+) -> NDArray[np.float32]:
+    """``(N, window, J * 3)`` windows cut from each ``(F, J, 3)`` sequence every ``stride`` frames.
+
+    Sequences shorter than ``window`` give none.
+    """
+    out = []
+    for s in sequences:
+        flat = np.asarray(s, np.float32).reshape(len(s), -1)
+        for start in range(0, len(flat) - window + 1, stride):
+            out.append(flat[start : start + window])
+    if not out:
+        dims = np.asarray(sequences[0]).reshape(len(sequences[0]), -1).shape[1] if sequences else 0
+        return np.zeros((0, window, dims), np.float32)
+    return np.stack(out)
+
+
+def _conv_length(n: int) -> int:
+    return (n - 1) // 2 + 1  # kernel 3, stride 2, padding 1
+
+
+class MotionAutoencoder(nn.Module):
+    """Convolutional autoencoder of ``(B, window, channels)`` motion windows.
+
+    Two stride-2 convolutions and one more, flattened to a ``latent``-d feature; the decoder
+    mirrors it with linear upsampling back to the window length.
+
+    Args:
+        channels: Channels per frame (joints x 3).
+        window: Frames per window.
+        latent: Size of the feature FGD compares.
+        hidden: Channels of the convolutions.
+    """
+
+    def __init__(self, channels: int, window: int, latent: int = 32, hidden: int = 128) -> None:
+        super().__init__()
+        self.window = window
+        self.reduced = _conv_length(_conv_length(window))
+        act = nn.LeakyReLU(0.2)
+        self.encoder = nn.Sequential(
+            nn.Conv1d(channels, hidden // 2, 3, stride=2, padding=1),
+            act,
+            nn.Conv1d(hidden // 2, hidden, 3, stride=2, padding=1),
+            act,
+            nn.Conv1d(hidden, hidden, 3, padding=1),
+            act,
+            nn.Flatten(),
+            nn.Linear(hidden * self.reduced, latent),
+        )
+        self.expand = nn.Linear(latent, hidden * self.reduced)
+        self.decoder = nn.Sequential(
+            nn.Conv1d(hidden, hidden, 3, padding=1),
+            act,
+            nn.Upsample(size=window, mode="linear", align_corners=False),
+            nn.Conv1d(hidden, hidden // 2, 3, padding=1),
+            act,
+            nn.Conv1d(hidden // 2, channels, 3, padding=1),
+        )
+
+    def encode(self, x: torch.Tensor) -> torch.Tensor:
+        """``x: (B, window, channels)`` -> ``(B, latent)``."""
+        return self.encoder(x.transpose(1, 2))  # type: ignore[no-any-return]
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Reconstruction of ``x: (B, window, channels)``, same shape."""
+        z = self.expand(self.encode(x)).view(len(x), -1, self.reduced)
+        return self.decoder(z).transpose(1, 2)  # type: ignore[no-any-return]
+
+
+@dataclass
+class FGDModel:
+    """A trained FGD feature extractor: the autoencoder, its normalisation and windowing.
+
+    Args:
+        network: The autoencoder.
+        mean: ``(channels,)`` per-channel mean of the training windows.
+        std: ``(channels,)`` their standard deviation.
+        joints: Joint names the positions must have, in order.
+        fps: Frame rate of the training data.
+        stride: Frames between the starts of consecutive windows.
+    """
+
+    network: MotionAutoencoder
+    mean: NDArray[np.float32]
+    std: NDArray[np.float32]
+    joints: tuple[str, ...]
+    fps: float
+    stride: int
+
+    @property
+    def window(self) -> int:
+        """Frames per window."""
+        return self.network.window
+
+    def features(self, sequences: Sequence[NDArray[np.floating]]) -> NDArray[np.float64]:
+        """``(N, latent)`` features of every window of ``sequences`` (each ``(F, J, 3)``)."""
+        w = motion_windows(sequences, self.window, self.stride)
+        if w.shape[-1] != len(self.mean):
+            raise ValueError(
+                f"positions have {w.shape[-1] // 3} joints; this FGD model was trained on "
+                f"{len(self.mean) // 3}"
+            )
+        x = torch.from_numpy((w - self.mean) / self.std)
+        self.network.eval()
+        with torch.no_grad():
+            feats = [self.network.encode(chunk) for chunk in torch.split(x, 512)] if len(x) else []
+        if not feats:
+            return np.zeros((0, 1))
+        return torch.cat(feats).double().numpy()
+
+    def distance(
+        self,
+        generated: Sequence[NDArray[np.floating]],
+        natural: Sequence[NDArray[np.floating]],
+    ) -> float:
+        """FGD between two sets of ``(F, J, 3)`` sequences."""
+        return frechet_gesture_distance(self.features(generated), self.features(natural))
+
+    def save(self, path: str | PathLike[str]) -> None:
+        """Writes the model atomically, as tensors and plain values (``weights_only``-loadable)."""
+        net = self.network
+        payload = {
+            "format": _FORMAT,
+            "state_dict": net.state_dict(),
+            "channels": len(self.mean),
+            "window": net.window,
+            "latent": net.encoder[-1].out_features,
+            "hidden": net.encoder[2].out_channels,
+            "mean": torch.from_numpy(self.mean),
+            "std": torch.from_numpy(self.std),
+            "joints": list(self.joints),
+            "fps": self.fps,
+            "stride": self.stride,
+        }
+        with atomic_path(path) as tmp:
+            torch.save(payload, tmp)
+
+    @classmethod
+    def load(cls, path: str | PathLike[str]) -> FGDModel:
+        """Reads a model written by :meth:`save` (with ``weights_only=True``).
+
+        Raises:
+            CheckpointError: The file is missing, not loadable safely, or not an FGD model.
+        """
+        try:
+            payload: Any = torch.load(path, map_location="cpu", weights_only=True)
+        except FileNotFoundError:
+            raise CheckpointError("FGD model file not found", path) from None
+        except Exception as exc:  # torch raises many types for corrupt or unsafe files
+            raise CheckpointError(f"cannot read as an FGD model ({exc})", path) from None
+        if not isinstance(payload, dict) or payload.get("format") != _FORMAT:
+            raise CheckpointError(
+                f"not an FGD model (expected a file of `cospeech evaluate train-fgd`, "
+                f"format {_FORMAT!r})",
+                path,
+            )
+        try:
+            net = MotionAutoencoder(
+                int(payload["channels"]),
+                int(payload["window"]),
+                int(payload["latent"]),
+                int(payload["hidden"]),
+            )
+            net.load_state_dict(payload["state_dict"])
+            return cls(
+                net,
+                payload["mean"].numpy().astype(np.float32),
+                payload["std"].numpy().astype(np.float32),
+                tuple(str(j) for j in payload["joints"]),
+                float(payload["fps"]),
+                int(payload["stride"]),
+            )
+        except (KeyError, TypeError, ValueError, RuntimeError, AttributeError) as exc:
+            raise CheckpointError(
+                f"FGD model is incomplete or inconsistent ({exc})", path
+            ) from None
+
+
+def train_fgd_model(
+    natural: Sequence[NDArray[np.floating]],
+    joints: Sequence[str],
+    window: int = 30,
+    stride: int = 5,
+    fps: float = 30.0,
+    steps: int = 2000,
+    batch_size: int = 64,
+    lr: float = 1e-3,
+    latent: int = 32,
+    seed: int = 0,
+    progress: bool = False,
+) -> tuple[FGDModel, float]:
+    """Trains the autoencoder to reconstruct windows of natural motion.
+
+    Args:
+        natural: Each ``(F, J, 3)`` global joint positions.
+        joints: Their joint names (stored, and checked when the model is used).
+        window: Frames per window (30, 60 and 90 are the usual choices).
+        stride: Frames between window starts.
+        fps: The data's frame rate (stored).
+        steps: Optimiser steps (Adam).
+        batch_size: Windows per step.
+        lr: Learning rate.
+        latent: Feature size.
+        seed: Seed of initialisation and batch order.
+        progress: Show a tqdm bar.
+
+    Returns:
+        ``(model, final reconstruction MSE on the normalised training windows)``.
+    """
+    from tqdm import tqdm
+
+    w = motion_windows(natural, window, stride)
+    if len(w) < 2:
+        raise ValueError(f"the natural motion gives {len(w)} window(s) of {window} frames; need 2+")
+    mean = w.reshape(-1, w.shape[-1]).mean(0)
+    # Channels that never move (a fixed joint) get unit scale instead of a division by zero.
+    std = w.reshape(-1, w.shape[-1]).std(0)
+    std = np.where(std > 1e-6, std, 1.0).astype(np.float32)
+    x = torch.from_numpy((w - mean) / std)
+    gen = torch.Generator().manual_seed(seed)
+    with torch.random.fork_rng():
+        torch.manual_seed(seed)
+        net = MotionAutoencoder(x.shape[-1], window, latent)
+    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    net.train()
+    loss = torch.tensor(float("nan"))
+    for _ in tqdm(range(steps), desc="train FGD autoencoder", disable=not progress):
+        batch = x[torch.randint(len(x), (min(batch_size, len(x)),), generator=gen)]
+        loss = nn.functional.mse_loss(net(batch), batch)
+        opt.zero_grad()
+        loss.backward()  # type: ignore[no-untyped-call]
+        opt.step()
+    net.eval()
+    with torch.no_grad():
+        final = float(
+            np.mean([nn.functional.mse_loss(net(c), c).item() for c in torch.split(x, 512)])
+        )
+    model = FGDModel(net, mean.astype(np.float32), std, tuple(joints), fps, stride)
+    return model, final
