@@ -137,6 +137,99 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from cospeech.metrics import evaluate_folders
+
+    report = evaluate_folders(
+        args.generated,
+        args.natural,
+        audio=args.audio,
+        fgd=args.fgd or (),
+        joints=args.joints,
+        progress=not args.quiet,
+        bin_width=args.bin_width,
+        max_speed=args.max_speed,
+    )
+    print(report.table())
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    report.write_json(out / "metrics.json")
+    report.write_csv(out / "metrics.csv")
+    written = [out / "metrics.json", out / "metrics.csv"]
+    if args.plots:
+        from cospeech.render import plot_report
+
+        written += plot_report(report, out)
+    print(f"wrote {', '.join(str(w) for w in written)}")
+    return 0
+
+
+def _cmd_train_fgd(args: argparse.Namespace) -> int:
+    from cospeech.metrics import load_folder, train_fgd_model
+
+    natural = load_folder(args.natural, args.joints, progress=not args.quiet)
+    model, mse = train_fgd_model(
+        [s.positions for s in natural],
+        natural[0].joints,
+        window=args.window,
+        stride=args.stride,
+        fps=natural[0].fps,
+        steps=args.steps,
+        batch_size=args.batch_size,
+        lr=args.lr,
+        seed=args.seed,
+        progress=not args.quiet,
+    )
+    model.save(args.out)
+    print(
+        f"wrote {args.out}: FGD autoencoder over {len(natural)} clips, {len(model.joints)} joints, "
+        f"{args.window}-frame windows; reconstruction MSE (normalised) {mse:.4f}"
+    )
+    return 0
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from cospeech.render import render_motion
+
+    result = render_motion(
+        args.out,
+        args.motions,
+        titles=args.titles,
+        audio=args.audio,
+        views=args.views,
+        start=args.start,
+        duration=args.duration,
+        panel=args.panel,
+        sheet_frames=args.frames,
+        gif_fps=args.gif_fps,
+    )
+    h, w = result.size
+    print(f"wrote {result.path}: {result.frames} frames, {w}x{h}")
+    return 0
+
+
+def _train_fgd_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="cospeech evaluate train-fgd",
+        description="Train the motion autoencoder that defines FGD on a folder of natural BVH; "
+        "the file it writes carries the window, joints and normalisation, for "
+        "`cospeech evaluate --fgd FILE`.",
+    )
+    p.add_argument("--debug", action="store_true", help="show tracebacks of input errors")
+    p.add_argument("--natural", required=True, help="folder of natural BVH")
+    p.add_argument("-o", "--out", required=True, help="the model file to write (e.g. fgd30.pt)")
+    p.add_argument("--joints", default="all", help="all | full | upper (default: %(default)s)")
+    p.add_argument("--window", type=int, default=30, help="frames per window (30, 60, 90)")
+    p.add_argument("--stride", type=int, default=5, help="frames between window starts")
+    p.add_argument("--steps", type=int, default=2000, help="training steps")
+    p.add_argument("--batch-size", type=int, default=64)
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_cmd_train_fgd)
+    return p
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
     from cospeech.demo import run_demo
 
@@ -202,6 +295,45 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_generate)
+    p = sub.add_parser(
+        "evaluate",
+        help="score generated BVH against natural BVH (jerk, Hellinger, FGD, beats, ...)",
+        description="Scores a folder of generated BVH against a folder of natural BVH on global "
+        "joint positions: average jerk and acceleration, speed-histogram Hellinger distance, "
+        "FGD (with --fgd models from `cospeech evaluate train-fgd`), beat consistency (with "
+        "--audio), diversity and, for clips with the same stem, per-joint error. Prints a table "
+        "and writes metrics.json and metrics.csv to --out. "
+        "`cospeech evaluate train-fgd --help` trains an FGD model.",
+    )
+    p.add_argument("--generated", required=True, help="folder of generated BVH")
+    p.add_argument("--natural", required=True, help="folder of natural BVH")
+    p.add_argument("--audio", help="folder of the speech (<stem>.wav), for beat consistency")
+    p.add_argument("--fgd", nargs="+", action="extend", help="FGD model file(s)")
+    p.add_argument("--joints", default="all", help="all | full | upper (default: %(default)s)")
+    p.add_argument("--out", default="evaluation", help="output folder (default: %(default)s)")
+    p.add_argument("--plots", action="store_true", help="also speed-histogram, per-joint PNGs")
+    p.add_argument("--bin-width", type=float, default=2.5, help="speed bin width, units/s")
+    p.add_argument("--max-speed", type=float, default=250.0, help="last speed edge, units/s")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.set_defaults(func=_cmd_evaluate)
+    p = sub.add_parser(
+        "render",
+        help="stick-figure preview of BVH: PNG sheet, GIF, or MP4 with the speech",
+        description="Renders one or more BVH files side by side (e.g. generated and natural) as "
+        "stick figures from the front and the side, headless. The output's suffix picks the "
+        "format: .png (a contact sheet), .gif, .mp4 (with --audio muxed in).",
+    )
+    p.add_argument("motions", nargs="+", help="BVH files, one column each")
+    p.add_argument("-o", "--out", required=True, help="output .png, .gif or .mp4")
+    p.add_argument("--titles", nargs="+", help="a title per file (default: file stems)")
+    p.add_argument("--audio", help="speech to mux into an MP4")
+    p.add_argument("--views", nargs="+", default=["front", "side"], help="front, side, top")
+    p.add_argument("--start", type=float, default=0.0, help="first second shown")
+    p.add_argument("--duration", type=float, help="seconds shown (default: to the end)")
+    p.add_argument("--panel", type=int, help="pixels per panel (default 360; 240 for PNG)")
+    p.add_argument("--frames", type=int, default=8, help="poses on a PNG sheet")
+    p.add_argument("--gif-fps", type=float, default=15.0, help="GIF frame rate")
+    p.set_defaults(func=_cmd_render)
     p = sub.add_parser("list", help="list the registered parts of each kind")
     p.add_argument("kind", nargs="?", choices=sorted(_registries()), help="only this kind")
     p.set_defaults(func=_cmd_list)
@@ -247,11 +379,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in ("fit", "validate", "test", "predict"):
         return _lightning(argv)
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return 0
+    if argv[:2] == ["evaluate", "train-fgd"]:
+        parser = _train_fgd_parser()
+        args = parser.parse_args(argv[2:])
+    else:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return 0
     return _reporting(lambda: int(args.func(args)), args.debug, "cospeech")
 
 
