@@ -13,6 +13,7 @@ nav:
   - Training on GENEA 2022: training.md
   - Recipes: recipes.md
   - The command line: cli.md
+  - Evaluation and previews: evaluation.md
   - Extending: extending.md
   - The preset and the seed: preset.md
   - Motion data: motion.md
