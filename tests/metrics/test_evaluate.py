@@ -71,7 +71,7 @@ def test_bad_inputs_name_the_file_and_what_was_expected(folders, tmp_path, capsy
     assert main(["evaluate", "--generated", str(tmp_path / "nope"), "--natural", "x"]) == 1
     assert "nope: folder not found" in capsys.readouterr().err
     (tmp_path / "empty").mkdir()
-    with pytest.raises(InputFileError, match="empty: no .bvh files in this folder"):
+    with pytest.raises(InputFileError, match=r"empty: no \.bvh files in this folder"):
         load_folder(tmp_path / "empty")
     # A skeleton without the chosen joint set.
     sk = Skeleton(
@@ -89,9 +89,9 @@ def test_bad_inputs_name_the_file_and_what_was_expected(folders, tmp_path, capsy
         load_folder(folders / "natural", "legs")
     # An FGD file that is something else, or missing.
     torch.save({"state_dict": {}}, tmp_path / "other.pt")
-    with pytest.raises(CheckpointError, match="other.pt: not an FGD model"):
+    with pytest.raises(CheckpointError, match=r"other\.pt: not an FGD model"):
         FGDModel.load(tmp_path / "other.pt")
-    with pytest.raises(CheckpointError, match="missing.pt: FGD model file not found"):
+    with pytest.raises(CheckpointError, match=r"missing\.pt: FGD model file not found"):
         FGDModel.load(tmp_path / "missing.pt")
     # Audio folder without any of the clips' speech.
     (tmp_path / "wav").mkdir()
