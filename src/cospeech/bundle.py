@@ -41,7 +41,12 @@ __all__ = [
     "bundle_from_manifest",
     "bundle_pipeline",
     "bundle_representation",
+    "finite_vector",
+    "malformed",
 ]
+
+# What a checkpoint holding a value of the wrong kind makes the code that reads it raise.
+MALFORMED = (TypeError, ValueError, LookupError, AttributeError, RuntimeError)
 
 BUNDLE_KEY = "cospeech"
 BUNDLE_VERSION = 1
@@ -76,6 +81,41 @@ def bundle_from_manifest(manifest: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def finite_vector(
+    value: Any, length: int, field: str, source: str, positive: bool = False
+) -> np.ndarray:
+    """``value`` (a list or tensor) as ``(length,)`` float64, checked finite (and > 0).
+
+    Raises:
+        CheckpointError: Naming ``field`` when it is not ``length`` finite numbers.
+    """
+    try:
+        if isinstance(value, torch.Tensor):
+            value = value.detach().double().numpy()
+        array = np.asarray(value, dtype=np.float64)
+    except MALFORMED:
+        array = None
+    if array is None or array.shape != (length,):
+        shape = "?" if array is None else array.shape
+        raise CheckpointError(
+            f"{field}: expected {length} numbers, got {type(value).__name__} of shape {shape}",
+            source,
+        )
+    if not np.isfinite(array).all() or (positive and not (array > 0).all()):
+        kind = "positive finite" if positive else "finite"
+        raise CheckpointError(f"{field}: expected {kind} numbers", source)
+    return array
+
+
+def malformed(source: str, exc: BaseException) -> CheckpointError:
+    """The error for a checkpoint whose contents are of the wrong kind somewhere."""
+    return CheckpointError(
+        f"malformed checkpoint contents ({type(exc).__name__}: {exc}); expected a checkpoint "
+        "written by `cospeech fit`",
+        source,
+    )
+
+
 def _field(bundle: dict[str, Any], key: str, source: str) -> Any:
     if key not in bundle:
         raise CheckpointError(f"the cospeech bundle has no {key!r}", source)
@@ -89,12 +129,24 @@ def _word_vectors(
         return WordVectors.load(given)
     if info is None:
         return None
+    if not isinstance(info, dict):
+        raise CheckpointError("word_vectors: expected a mapping or None", source)
     if "words" in info and "matrix" in info:
-        matrix = info["matrix"]
-        if not isinstance(matrix, torch.Tensor) or matrix.ndim != 2:
-            raise CheckpointError("word_vectors.matrix: expected a 2-d tensor", source)
-        return WordVectors(list(info["words"]), matrix.float().numpy())
+        matrix, words = info["matrix"], info["words"]
+        if not isinstance(words, list) or not all(isinstance(w, str) for w in words):
+            raise CheckpointError("word_vectors.words: expected a list of words", source)
+        if not isinstance(matrix, torch.Tensor) or matrix.shape[:1] != (len(words),):
+            raise CheckpointError(
+                f"word_vectors.matrix: expected a 2-d tensor of {len(words)} rows", source
+            )
+        if matrix.ndim != 2 or not torch.isfinite(matrix).all():
+            raise CheckpointError(
+                "word_vectors.matrix: expected a 2-d tensor of finite numbers", source
+            )
+        return WordVectors(words, matrix.float().numpy())
     path = info.get("path")
+    if path is not None and not isinstance(path, str):
+        raise CheckpointError("word_vectors.path: expected a file path", source)
     if path is not None and Path(path).is_file():
         return WordVectors.load(path)
     warnings.warn(
@@ -134,16 +186,19 @@ def bundle_pipeline(
     except CospeechError as exc:
         raise CheckpointError(f"features: {exc}", source) from exc
     names = _field(bundle, "feature_names", source)
-    if pipeline.names != list(names):
+    if not isinstance(names, list) or pipeline.names != names:
         raise CheckpointError(
             f"the rebuilt feature pipeline has {pipeline.dim} columns but the model was trained "
             f"on {len(names)} (word vectors of another size?)",
             source,
         )
     stats = _field(bundle, "stats", source)
-    if stats is None:
-        raise CheckpointError("the bundle has no feature statistics", source)
-    return pipeline, FeatureStats.from_dict(stats)
+    if not isinstance(stats, dict):
+        raise CheckpointError("the bundle has no feature statistics {mean, std}", source)
+    n = len(names)
+    mean = finite_vector(stats.get("mean"), n, "stats.mean", source)
+    std = finite_vector(stats.get("std"), n, "stats.std", source, positive=True)
+    return pipeline, FeatureStats(mean, std)
 
 
 def bundle_representation(
@@ -156,7 +211,11 @@ def bundle_representation(
     try:
         with registered_only():
             representation = instantiate(info["spec"], REPRESENTATIONS, field="representation")
+        if not isinstance(info["state"], dict):
+            raise CheckpointError("representation.state: expected a mapping", source)
         representation.load_state_dict(info["state"])
     except CospeechError as exc:
         raise CheckpointError(f"representation: {exc}", source) from exc
+    except MALFORMED as exc:
+        raise CheckpointError(f"representation.state: {type(exc).__name__}: {exc}", source) from exc
     return representation

@@ -13,6 +13,9 @@ Packaged recipes live in ``cospeech/recipes/`` and are found by bare name (``tin
 
 from __future__ import annotations
 
+import collections.abc
+import types
+import typing
 from collections.abc import Mapping, Sequence
 from importlib import resources
 from os import PathLike
@@ -23,12 +26,14 @@ import yaml
 from omegaconf import DictConfig, ListConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from cospeech.errors import ConfigError
+from cospeech.errors import ConfigError, CospeechError
 from cospeech.registry import Registry
 
 T = TypeVar("T")
 
 __all__ = [
+    "check_arguments",
+    "class_spec",
     "instantiate",
     "load_config",
     "recipe_names",
@@ -145,6 +150,24 @@ def instantiate(spec: Any, registry: Registry[T], *, field: str = "config", **ex
         ConfigError: If the spec is malformed, names an unknown class, or the class rejects its
             arguments.
     """
+    class_path, init_args = class_spec(spec, field)
+    cls = registry.get(class_path)
+    check_arguments(cls, init_args, f"{field}.init_args")
+    try:
+        return cls(**{**init_args, **extra})
+    except CospeechError:
+        raise
+    except (TypeError, ValueError, ArithmeticError, LookupError, AttributeError) as exc:
+        # A constructor given a value of the wrong kind fails deep inside; say where it came from.
+        raise ConfigError(f"{field}: cannot build {class_path!r}: {exc}") from exc
+
+
+def class_spec(spec: Any, field: str = "config") -> tuple[str, dict[str, Any]]:
+    """``(class_path, init_args)`` of a ``{class_path, init_args}`` mapping or a bare name.
+
+    Raises:
+        ConfigError: Naming ``field`` if the spec is not of that shape.
+    """
     spec = to_container(spec)
     if isinstance(spec, str):
         spec = {"class_path": spec}
@@ -153,13 +176,72 @@ def instantiate(spec: Any, registry: Registry[T], *, field: str = "config", **ex
     unknown = set(spec) - {"class_path", "init_args"}
     if unknown:
         raise ConfigError(
-            f"{field}: unexpected keys {sorted(unknown)}; expected 'class_path' and 'init_args'"
+            f"{field}: unexpected keys {sorted(map(str, unknown))}; expected 'class_path' and "
+            "'init_args'"
+        )
+    class_path = spec["class_path"]
+    if not isinstance(class_path, str):
+        raise ConfigError(
+            f"{field}.class_path: expected a name or dotted path, got {type(class_path).__name__}"
         )
     init_args = spec.get("init_args") or {}
-    if not isinstance(init_args, dict):
-        raise ConfigError(f"{field}.init_args: expected a mapping, got {type(init_args).__name__}")
-    cls = registry.get(str(spec["class_path"]))
+    if not isinstance(init_args, dict) or not all(isinstance(k, str) for k in init_args):
+        raise ConfigError(
+            f"{field}.init_args: expected a mapping of argument names, got "
+            f"{type(init_args).__name__}"
+        )
+    return class_path, init_args
+
+
+def check_arguments(cls: type, arguments: Mapping[str, Any], field: str) -> None:
+    """Checks ``arguments`` against the simple annotations of ``cls.__init__``.
+
+    Values for parameters annotated with plain types (``int``, ``float``, ``bool``, ``str``,
+    ``None`` and unions of them, containers by their outer type) must be of those types (an
+    ``int`` passes for ``float``; a ``bool`` does not pass for ``int``). Other annotations are
+    left to the class. What a config file holds then fails here, naming the field, not deep in
+    numpy on first use.
+
+    Raises:
+        ConfigError: ``{field}.{name}: expected ..., got ...``.
+    """
     try:
-        return cls(**{**init_args, **extra})
-    except TypeError as exc:
-        raise ConfigError(f"{field}: cannot build {spec['class_path']!r}: {exc}") from exc
+        hints = typing.get_type_hints(cls.__init__)  # type: ignore[misc]
+    except Exception:  # unresolvable annotations (a user's class): leave the check to it
+        return
+    for name, value in arguments.items():
+        hint = hints.get(name)
+        if hint is None:
+            continue
+        allowed = _simple_types(hint)
+        if allowed is None or _matches(value, allowed):
+            continue
+        expected = " or ".join(sorted({t.__name__ for t in allowed}))
+        raise ConfigError(
+            f"{field}.{name}: expected {expected}, got {type(value).__name__} {value!r}"
+        )
+
+
+def _simple_types(hint: Any) -> tuple[type, ...] | None:
+    """The runtime types a hint allows, or None when it is not a simple one."""
+    if hint is None or hint is type(None):
+        return (type(None),)
+    if hint in (int, float, bool, str):
+        return (hint,)
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        parts = [_simple_types(a) for a in typing.get_args(hint)]
+        if any(p is None for p in parts):
+            return None
+        return tuple(t for p in parts if p is not None for t in p)
+    if origin in (list, tuple, dict, collections.abc.Sequence, collections.abc.Mapping):
+        return (list, tuple) if origin in (list, tuple, collections.abc.Sequence) else (dict,)
+    return None
+
+
+def _matches(value: Any, allowed: tuple[type, ...]) -> bool:
+    if isinstance(value, bool):
+        return bool in allowed
+    if isinstance(value, int) and float in allowed:
+        return True
+    return isinstance(value, allowed)

@@ -27,7 +27,14 @@ import numpy as np
 import torch
 from numpy.typing import NDArray
 
-from cospeech.bundle import BUNDLE_KEY, bundle_pipeline, bundle_representation
+from cospeech.bundle import (
+    BUNDLE_KEY,
+    MALFORMED,
+    bundle_pipeline,
+    bundle_representation,
+    finite_vector,
+    malformed,
+)
 from cospeech.data.clip import SAMPLE_RATE, Clip
 from cospeech.data.datamodule import collate_clips
 from cospeech.data.genea2022 import Genea2022Dataset
@@ -182,6 +189,21 @@ class Generator:
         """
         source = str(path)
         checkpoint = load_checkpoint(path)
+        try:
+            return cls._from_contents(checkpoint, source, word_vectors, options)
+        except CospeechError:
+            raise
+        except MALFORMED as exc:  # the last net: any field of a kind nothing above expects
+            raise malformed(source, exc) from exc
+
+    @classmethod
+    def _from_contents(
+        cls,
+        checkpoint: dict[str, Any],
+        source: str,
+        word_vectors: Path_ | None,
+        options: dict[str, Any],
+    ) -> Generator:
         bundle = checkpoint.get(BUNDLE_KEY)
         if not isinstance(bundle, dict):
             raise CheckpointError(
@@ -191,19 +213,34 @@ class Generator:
             )
         hparams = checkpoint.get("hyper_parameters") or {}
         state = checkpoint["state_dict"]
+        if not isinstance(hparams, dict) or not isinstance(hparams.get("network") or {}, dict):
+            raise CheckpointError("hyper_parameters.network: expected a mapping", source)
+        if not isinstance(state, dict) or not all(isinstance(k, str) for k in state):
+            raise CheckpointError("state_dict: expected a mapping of parameter names", source)
         network = {k.removeprefix("model."): v for k, v in state.items() if k.startswith("model.")}
         try:
             with registered_only():
                 model = Tacotron2Gesture(**(hparams.get("network") or {}))
             model.load_state_dict(network)
-        except (CospeechError, TypeError, RuntimeError) as exc:
+        except (CospeechError, *MALFORMED) as exc:
             raise CheckpointError(f"cannot rebuild the network: {exc}", source) from exc
         pipeline, stats = bundle_pipeline(bundle, word_vectors, source)
         representation = bundle_representation(bundle, source)
         mean = std = None
         if hparams.get("normalize_motion"):
-            mean, std = state["motion_mean"].numpy(), state["motion_std"].numpy()
-        options.setdefault("sample_rate", int(bundle.get("sample_rate", SAMPLE_RATE)))
+            channels = model.decoder.out_dim
+            mean = finite_vector(
+                state.get("motion_mean"), channels, "state_dict.motion_mean", source
+            )
+            std = finite_vector(
+                state.get("motion_std"), channels, "state_dict.motion_std", source, positive=True
+            )
+        rate = bundle.get("sample_rate", SAMPLE_RATE)
+        if not isinstance(rate, int) or isinstance(rate, bool) or not 8000 <= rate <= 192_000:
+            raise CheckpointError(
+                f"sample_rate: expected an audio rate in Hz, got {rate!r}", source
+            )
+        options.setdefault("sample_rate", rate)
         return cls(model, pipeline, stats, representation, mean, std, **options)
 
     # ----------------------------------------------------------------------------------------

@@ -93,6 +93,11 @@ class Registry(Generic[T]):
             RegistryError: If the name is unknown, cannot be imported, or is not a subclass of
                 ``base``.
         """
+        if not isinstance(name, str):
+            raise RegistryError(
+                f"{self.kind}: expected a registered name or a dotted class path, got "
+                f"{type(name).__name__} {name!r}"
+            )
         if name in self._classes:
             return self._classes[name]
         if _REGISTERED_ONLY.get():

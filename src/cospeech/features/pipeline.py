@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cospeech.config import instantiate, load_config, recipe_section, to_container
+from cospeech.config import class_spec, instantiate, load_config, recipe_section, to_container
 from cospeech.data.clip import Clip
 from cospeech.errors import ConfigError
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
@@ -103,13 +103,16 @@ class FeaturePipeline:
             raise ConfigError("features: expected a mapping with an 'extractors' list")
         extractors = []
         for k, spec in enumerate(config["extractors"]):
-            cls_ = FEATURES.get(spec["class_path"] if isinstance(spec, dict) else str(spec))
-            accepted = inspect.signature(cls_).parameters
+            class_path, _ = class_spec(spec, f"features.extractors[{k}]")
+            accepted = inspect.signature(FEATURES.get(class_path)).parameters
             extra = {key: v for key, v in overrides.items() if key in accepted and v is not None}
             extractors.append(
                 instantiate(spec, FEATURES, field=f"features.extractors[{k}]", **extra)
             )
-        return cls(extractors, zero=config.get("zero", []))
+        zero = config.get("zero") or []
+        if not isinstance(zero, list) or not all(isinstance(g, str) for g in zero):
+            raise ConfigError(f"features.zero: expected a list of group names, got {zero!r}")
+        return cls(extractors, zero=zero)
 
     @classmethod
     def from_recipe(
