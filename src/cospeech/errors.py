@@ -74,5 +74,9 @@ class TrainingError(CospeechError, RuntimeError):
     """Training cannot go on safely (a non-finite loss); the message names the step and batch."""
 
 
+class GenerationError(CospeechError, RuntimeError):
+    """Generation gave no usable motion (non-finite output); the message names the clip."""
+
+
 class MotionError(CospeechError, ValueError):
     """Motion data does not fit the skeleton or representation it is used with."""

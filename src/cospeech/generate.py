@@ -38,7 +38,7 @@ from cospeech.bundle import (
 from cospeech.data.clip import SAMPLE_RATE, Clip
 from cospeech.data.datamodule import collate_clips
 from cospeech.data.genea2022 import Genea2022Dataset
-from cospeech.errors import CheckpointError, CospeechError
+from cospeech.errors import CheckpointError, CospeechError, GenerationError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.models import Tacotron2Gesture
 from cospeech.motion import Motion, MotionRepresentation
@@ -264,9 +264,20 @@ class Generator:
             )
         return self.stats.normalize(self.pipeline.extract(clip).values)
 
-    def to_motion(self, values: NDArray[np.floating], fps: float = 30.0) -> Motion:
-        """Network output ``(frames, C)`` -> smoothed, decoded motion of the skeleton."""
+    def to_motion(
+        self, values: NDArray[np.floating], fps: float = 30.0, name: str = "clip"
+    ) -> Motion:
+        """Network output ``(frames, C)`` -> smoothed, decoded motion of the skeleton.
+
+        Raises:
+            GenerationError: The output is not finite (broken weights or statistics).
+        """
         data = np.asarray(values, dtype=np.float64)
+        if not np.isfinite(data).all():
+            raise GenerationError(
+                f"clip {name!r}: the model's output is not finite; the checkpoint's weights or "
+                "feature statistics are broken (or the input features are out of range)"
+            )
         if self.motion_std is not None and self.motion_mean is not None:
             data = data * self.motion_std + self.motion_mean
         return decode_output(data, self.representation, self.smoothing, fps)
@@ -314,7 +325,7 @@ class Generator:
             values = out.postnet.float().cpu().numpy()
             for k, (item, clip) in enumerate(chunk):
                 n = int(batch.lengths[k])
-                yield item, self.to_motion(values[k, :n], clip.fps)
+                yield item, self.to_motion(values[k, :n], clip.fps, item.label)
                 bar.update()
         bar.close()
 

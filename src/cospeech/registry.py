@@ -115,9 +115,13 @@ class Registry(Generic[T]):
                 " (or give a dotted class path)"
             )
         module_name, _, attr = name.rpartition(".")
+        if not module_name or not attr:
+            raise RegistryError(
+                f"{self.kind} {name!r}: expected a dotted path like 'package.Class'"
+            )
         try:
             module = importlib.import_module(module_name)
-        except ImportError as exc:
+        except (ImportError, ValueError, TypeError) as exc:  # ValueError: relative names ('..x')
             raise RegistryError(
                 f"{self.kind} {name!r}: cannot import {module_name!r}: {exc}"
             ) from exc

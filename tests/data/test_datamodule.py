@@ -21,9 +21,10 @@ def test_batches(cache):
     assert val.features.shape == (2, 599, 427) and val.lengths.tolist() == [599, 599]
     test = next(iter(dm.predict_dataloader()))
     assert test.motion is None and test.names == ["tst_synthetic_000"]
-    # an epoch covers the training frames about once (8 clips x 599 / 120 crops)
+    # an epoch covers the training frames about once (8 clips x 599 / 120 = 39 crops), in
+    # whole batches of 4
     loader = dm.train_dataloader()
-    assert len(loader.sampler) == 8 * 599 // 120
+    assert len(loader) == 10 and len(loader.sampler) == 40
     # the dataset is every crop position: 8 clips x (599 - 120 + 1) starts
     assert len(loader.dataset) == 8 * 480
     name, features, motion = loader.dataset[480 + 5]

@@ -11,11 +11,12 @@ import lightning
 import numpy as np
 import torch
 from numpy.typing import NDArray
-from torch.utils.data import DataLoader, Dataset, RandomSampler
+from torch.utils.data import DataLoader, Dataset
 
 from cospeech.bundle import bundle_from_manifest
 from cospeech.data.cache import feature_stats, load_manifest, preprocess
 from cospeech.errors import ConfigError
+from cospeech.seeding import KeyedCropSampler, base_seed
 
 __all__ = ["CachedClip", "GestureBatch", "GestureDataModule", "collate_clips"]
 
@@ -77,9 +78,8 @@ class _Crops(Dataset[tuple[str, NDArray[np.float32], NDArray[np.float32] | None]
     """Every fixed-length crop of the training clips; item ``i`` is the ``i``-th crop start.
 
     A clip shorter than the crop is one item (the whole clip). Drawing items uniformly (the
-    loader's :class:`~torch.utils.data.RandomSampler`) draws a clip with probability
-    proportional to its number of crop starts. Because an item is a position, not a random
-    draw, Lightning's distributed sampler gives each process different crops.
+    loader's :class:`~cospeech.seeding.KeyedCropSampler`) draws a clip with probability
+    proportional to its number of crop starts.
     """
 
     def __init__(self, clips: list[CachedClip], crop: int) -> None:
@@ -260,22 +260,38 @@ class GestureDataModule(lightning.LightningDataModule):
         return [c for s in splits for c in self.clips.get(s, [])]
 
     def train_dataloader(self) -> DataLoader[Any]:
-        """Random crops, drawn with replacement (reproducible under ``seed_everything``)."""
+        """Random crops with replacement, keyed by batch number (:mod:`cospeech.seeding`)."""
         clips = self._split_clips(self.train_splits)
         frames = sum(len(c.features) for c in clips)
         crops = _Crops(clips, self.crop_frames)
+        n_crops = self.crops_per_epoch or max(1, frames // self.crop_frames)
+        rank, world = 0, 1
+        if torch.distributed.is_available() and torch.distributed.is_initialized():
+            rank, world = torch.distributed.get_rank(), torch.distributed.get_world_size()
+        sampler = KeyedCropSampler(
+            len(crops),
+            self.batch_size,
+            batches=max(1, -(-n_crops // (self.batch_size * world))),
+            start=self._next_batch,
+            seed=base_seed(),
+            rank=rank,
+            world=world,
+        )
         return DataLoader(
             crops,
             batch_size=self.batch_size,
-            sampler=RandomSampler(
-                crops,
-                replacement=True,
-                num_samples=self.crops_per_epoch or max(1, frames // self.crop_frames),
-            ),
+            sampler=sampler,
             collate_fn=collate_clips,
             num_workers=self.num_workers,
             persistent_workers=self.num_workers > 0,
         )
+
+    def _next_batch(self) -> int:
+        """The global number of the next training batch (0 outside a trainer)."""
+        trainer = self.trainer
+        if trainer is None:
+            return 0
+        return int(trainer.global_step) * int(trainer.accumulate_grad_batches)
 
     def _whole(self, splits: Sequence[str]) -> DataLoader[Any]:
         return DataLoader(

@@ -14,6 +14,7 @@ from cospeech.data.datamodule import GestureBatch
 from cospeech.errors import ConfigError, TrainingError
 from cospeech.losses import WeightedSum, preset_loss
 from cospeech.models import GestureOutput, Tacotron2Gesture
+from cospeech.seeding import base_seed, keyed_seed
 
 __all__ = ["GestureModule"]
 
@@ -140,6 +141,16 @@ class GestureModule(lightning.LightningModule):
         for name, value in parts.items():
             self.log(f"{stage}/{name}", value, batch_size=size, sync_dist=sync)
         return total, output
+
+    def on_train_batch_start(self, batch: GestureBatch, batch_index: int) -> None:
+        """Reseeds the global generator for this batch (dropout, scheduled sampling).
+
+        Keyed by the global batch number, so a run resumed from any checkpoint draws what the
+        uninterrupted run drew (see :mod:`cospeech.seeding`).
+        """
+        accumulate = int(self.trainer.accumulate_grad_batches)
+        number = self.global_step * accumulate + batch_index % accumulate
+        torch.manual_seed(keyed_seed(base_seed(), number, self.global_rank, "step"))
 
     def training_step(self, batch: GestureBatch, batch_index: int) -> Tensor | None:
         """The loss of a batch; a non-finite one raises or skips (see ``nonfinite``)."""
