@@ -169,8 +169,12 @@ class _Payload:
 
 def test_pickled_objects_in_a_checkpoint_are_refused(tmp_path):
     torch.save({"state_dict": {}, "x": _Payload()}, tmp_path / "pickle.ckpt")
-    with pytest.raises(CheckpointError, match="weights-only"):
+    with pytest.raises(CheckpointError, match="weights_only=True and never runs code") as err:
         Generator.from_checkpoint(tmp_path / "pickle.ckpt")
+    assert "\n" not in str(err.value) and "GLOBAL" in str(err.value)  # one line, naming it
+    (tmp_path / "junk.ckpt").write_bytes(bytes(range(256)) * 8)
+    with pytest.raises(CheckpointError, match=r"junk\.ckpt: not a torch checkpoint"):
+        Generator.from_checkpoint(tmp_path / "junk.ckpt")
 
 
 def test_ddp_on_two_cpu_processes(cache, tmp_path):

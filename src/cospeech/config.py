@@ -91,7 +91,7 @@ def load_config(
         try:
             loaded = OmegaConf.load(path)
         except (OmegaConfBaseException, yaml.YAMLError, ValueError, OSError) as exc:
-            raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
+            raise ConfigError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from exc
         if not isinstance(loaded, DictConfig):
             raise ConfigError(f"{path}: expected a mapping at the top level, got a list")
         configs.append(loaded)

@@ -91,10 +91,27 @@ def load_checkpoint(path: Path_) -> dict[str, Any]:
     try:
         checkpoint = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises many kinds on a foreign or unsafe file
-        raise CheckpointError(f"cannot load as a weights-only checkpoint: {exc}", path) from exc
+        raise CheckpointError(_load_failure(exc), path) from exc
     if not isinstance(checkpoint, dict) or "state_dict" not in checkpoint:
         raise CheckpointError("not a cospeech checkpoint: no 'state_dict'", path)
     return checkpoint
+
+
+def _load_failure(exc: BaseException) -> str:
+    """One line saying why ``torch.load(weights_only=True)`` refused a file (torch's is a page)."""
+    lines = [" ".join(line.split()) for line in str(exc).splitlines() if line.strip()]
+    refused = next((ln for ln in lines if "GLOBAL" in ln or "global" in ln), None)
+    if refused is not None:
+        return (
+            f"refused: the file holds pickled objects other than tensors and plain data "
+            f"({refused[:200]}); cospeech loads checkpoints with weights_only=True and never runs "
+            "code from them"
+        )
+    if lines and lines[0].startswith("Weights only load failed"):  # garbage, not a pickle
+        detail = next((ln for ln in lines if "Unsupported" in ln), "unreadable pickle data")
+        return f"not a torch checkpoint (damaged or another format: {detail[:120]})"
+    first = lines[0] if lines else type(exc).__name__
+    return f"cannot load as a weights-only checkpoint (not a torch file, or damaged): {first[:200]}"
 
 
 def decode_output(

@@ -117,3 +117,20 @@ def test_bad_clips_are_summarised(corpus, tmp_path):
         f"trn_synthetic_00{i}" for i in (0, 3, 4, 5)
     ]
     assert "2 clip(s) failed" in str(summary)
+
+
+def test_a_bad_recipe_fails_before_any_worker_starts(corpus, tmp_path):
+    import pytest
+    import yaml
+
+    from cospeech.config import resolve_recipe
+    from cospeech.errors import ConfigError
+
+    recipe = yaml.safe_load(resolve_recipe("genea2022_fsh").read_text())
+    recipe["data"]["features"]["extractors"][0]["init_args"]["n_mels"] = "many"
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(recipe))
+    # With workers, a failure inside each worker's initializer would only break the pool.
+    with pytest.raises(ConfigError, match=r"extractors\[0\]\.init_args\.n_mels: expected int"):
+        preprocess(corpus, tmp_path / "cache", recipe=path, workers=2, progress=False)
+    assert not list((tmp_path / "cache").rglob("*.npz"))

@@ -183,6 +183,9 @@ def preprocess(
     config = load_config(recipe)
     spec = _spec(config, word_vectors)
     spec_hash = _hash(spec)
+    # Build the parts once here, so a bad recipe fails now with its message, not inside each
+    # worker process (where a failing initializer only breaks the pool).
+    _init_worker(spec, None if word_vectors is None else str(word_vectors), None)
     speaker_counts = [
         e.get("init_args", {}).get("n_speakers")
         for e in spec["features"].get("extractors", [])
