@@ -14,6 +14,7 @@ nav:
   - Recipes: recipes.md
   - The command line: cli.md
   - Evaluation and previews: evaluation.md
+  - Reliability: reliability.md
   - Extending: extending.md
   - The preset and the seed: preset.md
   - Motion data: motion.md
