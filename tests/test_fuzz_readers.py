@@ -141,18 +141,13 @@ ODD_VALUES = st.one_of(
 )
 
 
-def _build_recipe_parts(path: Path) -> None:
-    # What `cospeech preprocess --recipe FILE` builds before it reads any data.
-    config = load_config(path)
-    FeaturePipeline.from_config(recipe_section(config, "features"))
-    instantiate(recipe_section(config, "representation"), REPRESENTATIONS, field="representation")
-
-
-def _recipe(data: st.DataObject) -> None:
-    recipe = {"data": yaml.safe_load(yaml.safe_dump(RECIPE["data"]))}
+def edit_tree(
+    data: st.DataObject, tree: Any, paths: list[tuple], values: st.SearchStrategy
+) -> None:
+    """1-3 edits of a nested dict/list: the node at a drawn path removed or replaced."""
     for _ in range(data.draw(st.integers(1, 3))):
-        path = data.draw(st.sampled_from(RECIPE_PATHS))
-        parent, node = None, recipe["data"]
+        path = data.draw(st.sampled_from(paths))
+        parent, node = None, tree
         for key in path:
             parent = node
             in_dict = isinstance(node, dict) and key in node
@@ -166,7 +161,19 @@ def _recipe(data: st.DataObject) -> None:
         if isinstance(parent, dict) and data.draw(st.booleans()):
             del parent[path[-1]]
         else:
-            parent[path[-1]] = data.draw(ODD_VALUES)
+            parent[path[-1]] = data.draw(values)
+
+
+def _build_recipe_parts(path: Path) -> None:
+    # What `cospeech preprocess --recipe FILE` builds before it reads any data.
+    config = load_config(path)
+    FeaturePipeline.from_config(recipe_section(config, "features"))
+    instantiate(recipe_section(config, "representation"), REPRESENTATIONS, field="representation")
+
+
+def _recipe(data: st.DataObject) -> None:
+    recipe = {"data": yaml.safe_load(yaml.safe_dump(RECIPE["data"]))}
+    edit_tree(data, recipe["data"], RECIPE_PATHS, ODD_VALUES)
     text = yaml.safe_dump(recipe, allow_unicode=True).encode()
     if data.draw(st.integers(0, 3)) == 0:  # sometimes break the YAML itself
         text = mutate(data, text, b":-[]{}\n \t'\"&*!|>#%@`")
@@ -203,23 +210,7 @@ def _checkpoint(data: st.DataObject, checkpoint_case) -> None:
         blob = mutate(data, content, bytes(range(256)))
     else:  # its contents: fields removed or replaced by values of other kinds
         checkpoint = copy.deepcopy(loaded)
-        for _ in range(data.draw(st.integers(1, 3))):
-            path = data.draw(st.sampled_from(paths))
-            parent, node = None, checkpoint
-            for key in path:
-                parent = node
-                found = isinstance(node, dict) and key in node
-                if found or (isinstance(node, list) and isinstance(key, int) and key < len(node)):
-                    node = node[key]
-                else:
-                    parent = None
-                    break
-            if parent is None:
-                continue
-            if isinstance(parent, dict) and data.draw(st.booleans()):
-                del parent[path[-1]]
-            else:
-                parent[path[-1]] = data.draw(st.one_of(ODD_VALUES, ODD_TENSORS))
+        edit_tree(data, checkpoint, paths, st.one_of(ODD_VALUES, ODD_TENSORS))
         buffer = io.BytesIO()
         torch.save(checkpoint, buffer)
         blob = buffer.getvalue()
