@@ -38,6 +38,7 @@ __all__ = [
     "BUNDLE_KEY",
     "BUNDLE_VERSION",
     "EMBED_WORDS_MAX",
+    "MALFORMED",
     "bundle_from_manifest",
     "bundle_pipeline",
     "bundle_representation",
@@ -186,7 +187,9 @@ def bundle_pipeline(
     except CospeechError as exc:
         raise CheckpointError(f"features: {exc}", source) from exc
     names = _field(bundle, "feature_names", source)
-    if not isinstance(names, list) or pipeline.names != names:
+    if not isinstance(names, list):
+        raise CheckpointError("feature_names: expected a list of column names", source)
+    if pipeline.names != names:
         raise CheckpointError(
             f"the rebuilt feature pipeline has {pipeline.dim} columns but the model was trained "
             f"on {len(names)} (word vectors of another size?)",
