@@ -58,7 +58,8 @@ def render_motion(
     Args:
         output: The file to write (atomically).
         motions: One or more motions or BVH paths (e.g. generated, natural).
-        titles: A title per motion; file stems (or "motion 1", ...) by default.
+        titles: A title per motion; by default file stems (with their folders when stems
+            repeat) or "motion 1", ...
         audio: Speech to mux into an MP4.
         views: Rows of the figure: ``front``, ``side``, ``top``.
         start: First second shown.
@@ -84,6 +85,11 @@ def render_motion(
             Path(m).stem if not isinstance(m, Motion) else f"motion {i + 1}"
             for i, m in enumerate(motions)
         ]
+        if len(set(titles)) < len(titles):  # same stems (generated vs natural): add the folder
+            titles = [
+                f"{Path(m).parent.name}/{t}" if not isinstance(m, Motion) else t
+                for m, t in zip(motions, titles, strict=True)
+            ]
     fps = loaded[0].fps
     if any(abs(m.fps - fps) > 1e-6 for m in loaded):
         rates = ", ".join(f"{m.fps:g}" for m in loaded)
