@@ -11,8 +11,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import torch
 from numpy.typing import NDArray
+from scipy.spatial.distance import pdist
 
 from cospeech.metrics.fgd import motion_windows
 
@@ -28,10 +28,9 @@ def _pairwise_mean(
         return float("nan"), len(w)
     if len(w) > max_windows:  # all pairs grow with the square; a fixed random subset bounds it
         w = w[np.random.default_rng(seed).choice(len(w), max_windows, replace=False)]
-    x = torch.from_numpy(np.ascontiguousarray(w, np.float64))
-    d = torch.cdist(x[None], x[None], p=p)[0]
-    n = len(x)
-    return float(d.sum() / (n * (n - 1))), n
+    # scipy's pdist: each pair once, in C, single-threaded (no thread pool to share).
+    d = pdist(np.ascontiguousarray(w, np.float64), "cityblock" if p == 1 else "euclidean")
+    return float(d.mean()), len(w)
 
 
 def l1_diversity(
