@@ -121,7 +121,7 @@ class Registry(Generic[T]):
             )
         try:
             module = importlib.import_module(module_name)
-        except (ImportError, ValueError, TypeError) as exc:  # ValueError: relative names ('..x')
+        except (ImportError, ValueError, TypeError) as exc:  # the last two: relative names ('..x')
             raise RegistryError(
                 f"{self.kind} {name!r}: cannot import {module_name!r}: {exc}"
             ) from exc

@@ -13,11 +13,12 @@ from __future__ import annotations
 import hashlib
 import os
 from collections.abc import Callable, Iterator
+from typing import Any
 
 import torch
 from torch.utils.data import DistributedSampler
 
-__all__ = ["KeyedCropSampler", "base_seed", "keyed_seed"]
+__all__ = ["KeyedCropSampler", "base_seed", "global_batch", "keyed_seed"]
 
 
 def base_seed() -> int:
@@ -26,6 +27,18 @@ def base_seed() -> int:
         return int(os.environ.get("PL_GLOBAL_SEED", "0"))
     except ValueError:
         return 0
+
+
+def global_batch(trainer: Any, batch_index: int = 0) -> int:
+    """The global number of a training batch: optimiser steps x accumulation + position in it.
+
+    ``trainer`` is a Lightning ``Trainer`` (None outside training: 0); ``batch_index`` is the
+    batch's index in its epoch (0 for the first batch of the next step).
+    """
+    if trainer is None:
+        return 0
+    accumulate = int(trainer.accumulate_grad_batches)
+    return int(trainer.global_step) * accumulate + batch_index % accumulate
 
 
 def keyed_seed(*key: int | str) -> int:

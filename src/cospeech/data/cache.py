@@ -183,9 +183,11 @@ def preprocess(
     config = load_config(recipe)
     spec = _spec(config, word_vectors)
     spec_hash = _hash(spec)
-    # Build the parts once here, so a bad recipe fails now with its message, not inside each
-    # worker process (where a failing initializer only breaks the pool).
-    _init_worker(spec, None if word_vectors is None else str(word_vectors), None)
+    wv = None if word_vectors is None else str(word_vectors)
+    # Build the parts here first, so a bad recipe fails now with its message, not inside each
+    # worker process (where a failing initializer only breaks the pool); an in-process run then
+    # uses them as they are.
+    _init_worker(spec, wv, None)
     speaker_counts = [
         e.get("init_args", {}).get("n_speakers")
         for e in spec["features"].get("extractors", [])
@@ -209,9 +211,7 @@ def preprocess(
     rep_state = None
     with_motion = [e for e in entries if e.bvh is not None]
     if with_motion:
-        representation = instantiate(
-            spec["representation"], REPRESENTATIONS, field="representation"
-        )
+        representation = _WORKER["representation"]
         representation.fit(read_bvh(with_motion[0].bvh))  # type: ignore[arg-type]
         rep_state = representation.state_dict()
 
@@ -222,10 +222,8 @@ def preprocess(
             summary.up_to_date += 1
         else:
             todo.append((entry, out))
-    wv = None if word_vectors is None else str(word_vectors)
     bar = tqdm(total=len(todo), desc="preprocess", unit="clip", disable=not progress or not todo)
     if workers == 0 or len(todo) <= 1:
-        _init_worker(spec, wv, rep_state)
         results = (_process(e, out, max_mismatch) for e, out in todo)
         for label, error in results:
             _record(summary, label, error)

@@ -16,7 +16,7 @@ from torch.utils.data import DataLoader, Dataset
 from cospeech.bundle import bundle_from_manifest
 from cospeech.data.cache import feature_stats, load_manifest, preprocess
 from cospeech.errors import ConfigError
-from cospeech.seeding import KeyedCropSampler, base_seed
+from cospeech.seeding import KeyedCropSampler, base_seed, global_batch
 
 __all__ = ["CachedClip", "GestureBatch", "GestureDataModule", "collate_clips"]
 
@@ -272,7 +272,7 @@ class GestureDataModule(lightning.LightningDataModule):
             len(crops),
             self.batch_size,
             batches=max(1, -(-n_crops // (self.batch_size * world))),
-            start=self._next_batch,
+            start=lambda: global_batch(self.trainer),
             seed=base_seed(),
             rank=rank,
             world=world,
@@ -285,13 +285,6 @@ class GestureDataModule(lightning.LightningDataModule):
             num_workers=self.num_workers,
             persistent_workers=self.num_workers > 0,
         )
-
-    def _next_batch(self) -> int:
-        """The global number of the next training batch (0 outside a trainer)."""
-        trainer = self.trainer
-        if trainer is None:
-            return 0
-        return int(trainer.global_step) * int(trainer.accumulate_grad_batches)
 
     def _whole(self, splits: Sequence[str]) -> DataLoader[Any]:
         return DataLoader(

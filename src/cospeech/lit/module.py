@@ -14,7 +14,7 @@ from cospeech.data.datamodule import GestureBatch
 from cospeech.errors import ConfigError, TrainingError
 from cospeech.losses import WeightedSum, preset_loss
 from cospeech.models import GestureOutput, Tacotron2Gesture
-from cospeech.seeding import base_seed, keyed_seed
+from cospeech.seeding import base_seed, global_batch, keyed_seed
 
 __all__ = ["GestureModule"]
 
@@ -148,8 +148,7 @@ class GestureModule(lightning.LightningModule):
         Keyed by the global batch number, so a run resumed from any checkpoint draws what the
         uninterrupted run drew (see :mod:`cospeech.seeding`).
         """
-        accumulate = int(self.trainer.accumulate_grad_batches)
-        number = self.global_step * accumulate + batch_index % accumulate
+        number = global_batch(self.trainer, batch_index)
         torch.manual_seed(keyed_seed(base_seed(), number, self.global_rank, "step"))
 
     def training_step(self, batch: GestureBatch, batch_index: int) -> Tensor | None:

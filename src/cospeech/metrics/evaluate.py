@@ -11,7 +11,7 @@ import csv
 import json
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
@@ -172,19 +172,24 @@ def evaluate(
     _check_same_joints(generated, natural)
     fps = natural[0].fps
     sets = {"generated": generated, "natural": natural}
+    positions = {side: [s.positions for s in seqs] for side, seqs in sets.items()}
     report = EvaluationReport()
     report.settings = {"fps": fps, "joints": list(natural[0].joints)}
-    units = {"jerk": "units/s^3", "acceleration": "units/s^2"}
-    for metric, fn in (("jerk", average_jerk), ("acceleration", average_acceleration)):
-        name = f"{metric} ({units[metric]})"
+
+    def per_clip(name: str, score: Callable[[PositionSequence], float | None]) -> None:
+        # A per-clip metric on both sides; clips it gives None for are left out.
         report.metrics[name] = {}
         for side, seqs in sets.items():
-            values = {s.name: fn(s.positions, fps) for s in seqs}
+            scored = {s.name: score(s) for s in seqs}
+            values = {k: v for k, v in scored.items() if v is not None}
             report.metrics[name][side] = Stat.of(list(values.values()))
             report.clips[f"{name} [{side}]"] = values
 
-    hist_g, edges = speed_histograms([s.positions for s in generated], fps, bin_width, max_speed)
-    hist_n, _ = speed_histograms([s.positions for s in natural], fps, bin_width, max_speed)
+    per_clip("jerk (units/s^3)", lambda s: average_jerk(s.positions, fps))
+    per_clip("acceleration (units/s^2)", lambda s: average_acceleration(s.positions, fps))
+
+    hist_g, edges = speed_histograms(positions["generated"], fps, bin_width, max_speed)
+    hist_n, _ = speed_histograms(positions["natural"], fps, bin_width, max_speed)
     per_joint = hellinger_distance(hist_g, hist_n)
     report.metrics["hellinger (speed)"] = {"generated": Stat.of(per_joint.tolist())}
     report.per_joint["hellinger (speed)"] = dict(
@@ -202,25 +207,23 @@ def evaluate(
                 f"FGD model {label!r} was trained on {len(model.joints)} joints, the motion has "
                 f"{len(natural[0].joints)}; expected the same joint set (see --joints)"
             )
-        fgd = model.distance([s.positions for s in generated], [s.positions for s in natural])
+        fgd = model.distance(positions["generated"], positions["natural"])
         report.metrics[f"fgd ({label}, {model.window} fr)"] = {"generated": Stat(fgd, math.nan, 1)}
 
     if audio:
-        name = "beat consistency"
-        report.metrics[name] = {}
-        for side, seqs in sets.items():
-            values = {
-                s.name: beat_consistency(audio[s.name], motion_beats(s.positions, fps))
-                for s in seqs
+        per_clip(
+            "beat consistency",
+            lambda s: (
+                beat_consistency(audio[s.name], motion_beats(s.positions, fps))
                 if s.name in audio
-            }
-            report.metrics[name][side] = Stat.of(list(values.values()))
-            report.clips[f"{name} [{side}]"] = values
+                else None
+            ),
+        )
 
     for name, spread in (("l1 diversity", l1_diversity), ("apd", average_pairwise_distance)):
         report.metrics[name] = {
-            side: Stat(spread([s.positions for s in seqs], diversity_window), math.nan, 1)
-            for side, seqs in sets.items()
+            side: Stat(spread(seqs, diversity_window), math.nan, 1)
+            for side, seqs in positions.items()
         }
 
     by_name = {s.name: s for s in natural}

@@ -76,15 +76,13 @@ def motion_windows(
 
     Sequences shorter than ``window`` give none.
     """
-    out = []
+    out, dims = [], 0
     for s in sequences:
         flat = np.asarray(s, np.float32).reshape(len(s), -1)
+        dims = flat.shape[1]
         for start in range(0, len(flat) - window + 1, stride):
             out.append(flat[start : start + window])
-    if not out:
-        dims = np.asarray(sequences[0]).reshape(len(sequences[0]), -1).shape[1] if sequences else 0
-        return np.zeros((0, window, dims), np.float32)
-    return np.stack(out)
+    return np.stack(out) if out else np.zeros((0, window, dims), np.float32)
 
 
 def _conv_length(n: int) -> int:

@@ -8,7 +8,7 @@ representations are then comparable, and the numbers match the field's scripts.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from os import PathLike
 from pathlib import Path
 
@@ -102,8 +102,7 @@ def load_positions(
         InputFileError: A requested joint is missing.
     """
     path = Path(path)
-    seq = motion_positions(read_bvh(path), joints, str(path))
-    return PositionSequence(path.stem, seq.positions, seq.fps, seq.joints)
+    return replace(motion_positions(read_bvh(path), joints, str(path)), name=path.stem)
 
 
 def load_folder(
