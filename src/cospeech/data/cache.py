@@ -33,6 +33,7 @@ from cospeech.config import instantiate, load_config, recipe_section
 from cospeech.data.clip import FPS, SAMPLE_RATE
 from cospeech.data.genea2022 import ClipEntry, Genea2022Dataset
 from cospeech.errors import ConfigError, CospeechError, InputFileError
+from cospeech.features.audio import preload_librosa
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.motion import REPRESENTATIONS, MotionRepresentation, read_bvh
 
@@ -230,6 +231,7 @@ def preprocess(
             bar.update()
     else:
         n = workers or min(4, os.cpu_count() or 1)
+        preload_librosa()
         with ProcessPoolExecutor(
             n, initializer=_init_worker, initargs=(spec, wv, rep_state)
         ) as pool:

@@ -8,7 +8,19 @@ from numpy.typing import NDArray
 from cospeech.data.clip import Clip
 from cospeech.features.base import FEATURES, FeatureExtractor
 
-__all__ = ["LogMelExtractor", "MFCCExtractor"]
+__all__ = ["LogMelExtractor", "MFCCExtractor", "preload_librosa"]
+
+
+def preload_librosa() -> None:
+    """Imports librosa in this process, before it starts others.
+
+    librosa compiles its numba gufuncs when imported and caches them beside its sources.
+    Processes doing that at the same time can leave a mismatched pair of cache files
+    (numba/numba#10128), after which librosa's peak picking (onsets) crashes with SIGSEGV in
+    every later process. Imported here first, forked workers inherit the compiled functions and
+    spawned ones find a complete cache.
+    """
+    import librosa  # noqa: F401
 
 
 def _hop(clip: Clip) -> int:

@@ -16,6 +16,7 @@ from lightning.pytorch.cli import LightningCLI
 
 from cospeech.config import resolve_recipe
 from cospeech.data.datamodule import GestureDataModule
+from cospeech.features.audio import preload_librosa
 from cospeech.lit.module import GestureModule
 
 __all__ = ["SUBCOMMANDS", "GestureCLI", "resolve_config_args", "run_lightning_cli"]
@@ -56,6 +57,7 @@ class GestureCLI(LightningCLI):
 
 def run_lightning_cli(args: Sequence[str], **kwargs: Any) -> GestureCLI:
     """Runs one subcommand (``["fit", "--config", "tiny", ...]``) and returns the CLI object."""
+    preload_librosa()  # before DDP or preprocessing start other processes
     with warnings.catch_warnings():
         # LightningCLI warns when args are given while sys.argv has some: ours are sys.argv's.
         warnings.filterwarnings("ignore", message=".*args parameter is intended.*")
