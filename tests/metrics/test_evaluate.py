@@ -99,6 +99,16 @@ def test_bad_inputs_name_the_file_and_what_was_expected(folders, tmp_path, capsy
         evaluate_folders(folders / "generated", folders / "natural", audio=tmp_path / "wav")
 
 
+def test_clips_too_short_for_the_fgd_windows_are_named(folders, fgd_model, tmp_path):
+    fgd_model.save(tmp_path / "fgd.pt")
+    (tmp_path / "short").mkdir()
+    smooth_random_motion(genea_skeleton(), 20).to_bvh(tmp_path / "short" / "clip_0.bvh")
+    with pytest.raises(InputFileError, match="its windows are 30 frames"):
+        evaluate_folders(
+            tmp_path / "short", folders / "natural", fgd=[tmp_path / "fgd.pt"], joints="upper"
+        )
+
+
 def test_fgd_model_refuses_motion_of_other_joints(folders, fgd_model):
     full = [s.positions for s in load_folder(folders / "natural", "full")]
     with pytest.raises(ValueError, match="this FGD model was trained on 19"):

@@ -207,7 +207,13 @@ def evaluate(
                 f"FGD model {label!r} was trained on {len(model.joints)} joints, the motion has "
                 f"{len(natural[0].joints)}; expected the same joint set (see --joints)"
             )
-        fgd = model.distance(positions["generated"], positions["natural"])
+        try:
+            fgd = model.distance(positions["generated"], positions["natural"])
+        except ValueError as exc:  # fewer than two windows on a side: the clips are too short
+            raise InputFileError(
+                f"FGD model {label!r}: {exc}; its windows are {model.window} frames, so it needs "
+                "clips at least that long"
+            ) from None
         report.metrics[f"fgd ({label}, {model.window} fr)"] = {"generated": Stat(fgd, math.nan, 1)}
 
     if audio:
