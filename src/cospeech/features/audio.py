@@ -12,15 +12,22 @@ __all__ = ["LogMelExtractor", "MFCCExtractor", "preload_librosa"]
 
 
 def preload_librosa() -> None:
-    """Imports librosa in this process, before it starts others.
+    """Compiles librosa's numba gufuncs in this process, before it starts others.
 
-    librosa compiles its numba gufuncs when imported and caches them beside its sources.
-    Processes doing that at the same time can leave a mismatched pair of cache files
-    (numba/numba#10128), after which librosa's peak picking (onsets) crashes with SIGSEGV in
-    every later process. Imported here first, forked workers inherit the compiled functions and
-    spawned ones find a complete cache.
+    librosa compiles its gufuncs (``guvectorize``) when the modules defining them are first
+    imported, and caches them beside its sources. Processes doing that at the same time can
+    leave a mismatched pair of cache files (numba/numba#10128), after which librosa's peak
+    picking (onsets) crashes with SIGSEGV in every later process. Compiled here first, forked
+    workers inherit the functions and spawned ones find a complete cache.
+
+    ``import librosa`` alone is not enough: it loads its submodules lazily, so the modules that
+    define gufuncs are named here.
     """
-    import librosa  # noqa: F401
+    import librosa.beat
+    import librosa.core.audio
+    import librosa.core.pitch
+    import librosa.onset
+    import librosa.util.utils  # noqa: F401
 
 
 def _hop(clip: Clip) -> int:
