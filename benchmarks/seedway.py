@@ -16,12 +16,16 @@ from torch import Tensor
 
 from cospeech.models import Tacotron2Gesture
 from cospeech.nn.attention import AttentionState, ContentAttention, LocalityConstrainedAttention
+from cospeech.nn.deferred import DeferredLSTMCell
 from cospeech.nn.fused import FusedLSTMCell
 from cospeech.nn.tacotron2 import Decoder
 
 
 class SeedMaskedAttention(LocalityConstrainedAttention):
     """Full-length energies and location convolution, then the window as a host-built mask."""
+
+    def process_memory(self, memory: Tensor) -> Tensor:
+        return ContentAttention.process_memory(self, memory)
 
     def forward(
         self,
@@ -47,6 +51,11 @@ class SeedDecoder(Decoder):
     """Runs ``nn.LSTMCell`` as it is (two products per cell and step), as the seed does."""
 
     def inference_cells(self, batch_size: int = 1) -> tuple[FusedLSTMCell, FusedLSTMCell] | None:
+        return None
+
+    def training_cells(
+        self, steps: int, batch_size: int
+    ) -> tuple[DeferredLSTMCell, DeferredLSTMCell] | None:
         return None
 
 

@@ -28,11 +28,11 @@ def cache(corpus, tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def tiny_checkpoint(cache, tmp_path_factory) -> Path:
-    """The tiny recipe trained as `cospeech demo` trains it, for half its steps (seed 0)."""
+    """The tiny recipe trained as `cospeech demo` trains it (600 steps, seed 0)."""
     from cospeech.lit.cli import run_lightning_cli
 
     root = tmp_path_factory.mktemp("tiny")
-    args = ["fit", "--config", "tiny", "--data.cache", str(cache), "--trainer.max_steps", "300"]
+    args = ["fit", "--config", "tiny", "--data.cache", str(cache), "--trainer.max_steps", "600"]
     args += ["--trainer.default_root_dir", str(root), "--trainer.enable_progress_bar", "false"]
     cli = run_lightning_cli(args)
     return Path(cli.trainer.checkpoint_callback.last_model_path)

@@ -78,12 +78,13 @@ def test_sliced_window_equals_the_masked_full_length_computation(window):
     memory = torch.randn(3, 80, D, dtype=torch.float64)
     lengths = torch.tensor([80, 50, 7])
     processed = att.process_memory(memory)
+    keys = ContentAttention.process_memory(att, memory)
     sliced = masked = att.init_state(memory, lengths)
     for t in range(95):
         query = torch.randn(3, Q, dtype=torch.float64)
         c1, w1, sliced = att(query, memory, processed, sliced, t, lengths)
         # the seed's way: energies over all frames, then the window as a mask
-        c2, w2, masked = ContentAttention.forward(att, query, memory, processed, masked, t, lengths)
+        c2, w2, masked = ContentAttention.forward(att, query, memory, keys, masked, t, lengths)
         torch.testing.assert_close(c1, c2, atol=1e-6, rtol=0)
         torch.testing.assert_close(w1, w2, atol=1e-6, rtol=0)
 

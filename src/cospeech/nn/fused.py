@@ -12,11 +12,36 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import torch
 from torch import Tensor, nn
 
-__all__ = ["FusedLSTMCell"]
+__all__ = ["CellRun", "FusedLSTMCell", "lstm_gates"]
+
+
+class CellRun(Protocol):
+    """How the decoder runs an LSTM cell over one sequence.
+
+    :class:`FusedLSTMCell` at inference, ``cospeech.nn.deferred.DeferredLSTMCell`` in training.
+    """
+
+    def project(self, first: Tensor) -> Tensor:
+        """The first input block as :meth:`__call__` takes it (possibly already multiplied)."""
+        ...
+
+    def __call__(
+        self, inputs: Sequence[Tensor], state: tuple[Tensor, Tensor]
+    ) -> tuple[Tensor, Tensor]:
+        """``(h, c)`` after one step on the concatenated ``inputs``."""
+        ...
+
+
+def lstm_gates(gates: Tensor, c: Tensor) -> tuple[Tensor, Tensor]:
+    """``(h, c)`` from an LSTM cell's pre-activation ``gates`` ``(B, 4H)`` (nn.LSTMCell's order)."""
+    i, f, g, o = gates.chunk(4, -1)
+    c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
+    return torch.sigmoid(o) * torch.tanh(c), c
 
 
 @dataclass(frozen=True)
@@ -50,6 +75,10 @@ class FusedLSTMCell:
             return cls(weight.contiguous(), bias[:, None].contiguous(), rows=True)
         return cls(weight.t().contiguous(), bias)
 
+    def project(self, first: Tensor) -> Tensor:
+        """The first input block as it is: the fused product takes the raw inputs."""
+        return first
+
     def __call__(
         self, inputs: Sequence[Tensor], state: tuple[Tensor, Tensor]
     ) -> tuple[Tensor, Tensor]:
@@ -65,6 +94,4 @@ class FusedLSTMCell:
             gates = torch.addmm(self.bias, self.weight, x.t()).t()
         else:
             gates = torch.addmm(self.bias, x, self.weight)
-        i, f, g, o = gates.chunk(4, -1)  # nn.LSTMCell's gate order
-        c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
-        return torch.sigmoid(o) * torch.tanh(c), c
+        return lstm_gates(gates, c)

@@ -9,13 +9,15 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from typing import Any
 
 import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import Attention, AttentionState, length_mask
-from cospeech.nn.fused import FusedLSTMCell
+from cospeech.nn.deferred import DeferredLSTMCell
+from cospeech.nn.fused import CellRun, FusedLSTMCell
 
 __all__ = ["Decoder", "DecoderState", "Encoder", "PaddingMasked", "Postnet", "Prenet"]
 
@@ -244,26 +246,47 @@ class Decoder(nn.Module):
             FusedLSTMCell.of(self.decoder_rnn, batch_size),
         )
 
+    def training_cells(
+        self, steps: int, batch_size: int
+    ) -> tuple[DeferredLSTMCell, DeferredLSTMCell] | None:
+        """The cells as a sequence with autograd runs them, or None to call the cell modules.
+
+        Their weight gradients are one product per sequence, and the attention cell takes the
+        prenet frames' share of its gates precomputed (:mod:`cospeech.nn.deferred`). Cells that
+        are not ``nn.LSTMCell`` run as they are.
+        """
+        cells = (self.attention_rnn, self.decoder_rnn)
+        if not all(type(cell) is nn.LSTMCell for cell in cells):
+            return None
+        prenet_dim = self.attention_rnn.input_size - self.decoder_rnn.input_size
+        prenet_dim += self.attention_rnn.hidden_size  # input: prenet frame + context
+        return (
+            DeferredLSTMCell(self.attention_rnn, steps, batch_size, projected=prenet_dim),
+            DeferredLSTMCell(self.decoder_rnn, steps, batch_size),
+        )
+
     def step(
         self,
         frame: Tensor,
         memory: Tensor,
-        processed_memory: Tensor,
+        processed_memory: Any,
         state: DecoderState,
         step: int,
         lengths: Tensor,
-        cells: tuple[FusedLSTMCell, FusedLSTMCell] | None = None,
+        cells: tuple[CellRun, CellRun] | None = None,
     ) -> tuple[Tensor, Tensor, DecoderState]:
         """One decoder step from the prenet output of the previous frame.
 
         Args:
-            frame: ``(B, prenet_dim)`` the previous output frame after the prenet.
+            frame: ``(B, prenet_dim)`` the previous output frame after the prenet, passed
+                through ``cells[0].project`` when ``cells`` are given.
             memory: ``(B, T_in, D)`` encoder outputs.
             processed_memory: The attention's processed memory.
             state: The previous step's state.
             step: Zero-based step index.
             lengths: ``(B,)`` valid encoder frames.
-            cells: :meth:`inference_cells`, to run the cells fused (inference; no autograd).
+            cells: :meth:`inference_cells` or :meth:`training_cells`, or None to call the
+                cell modules.
 
         Returns:
             ``(output (B, out_dim), attention weights (B, T_in), new state)``.
@@ -320,19 +343,26 @@ class Decoder(nn.Module):
         processed = self.attention.process_memory(memory)
         state = self.init_state(memory, lengths)
         go = memory.new_zeros(batch, self.out_dim)
+        cells: tuple[CellRun, CellRun] | None
+        if torch.is_grad_enabled():
+            cells = self.training_cells(steps, batch)
+        else:
+            cells = self.inference_cells(batch)
+        project = (lambda frame: frame) if cells is None else cells[0].project
         if targets is not None:
             # Frames fed to steps 0..T-1: the go frame, then the targets shifted by one; their
-            # prenet runs once for all of them.
-            fed = self.prenet(
-                torch.cat([go[:, None], targets[:, :-1]], 1), prenet_dropout, generator
-            )
+            # prenet (and in training their share of the attention cell's gates) runs once for
+            # all of them, outside the loop.
+            # unbind: indexing a step out would zero-fill a (B, T, *) gradient per step.
+            fed = project(
+                self.prenet(torch.cat([go[:, None], targets[:, :-1]], 1), prenet_dropout, generator)
+            ).unbind(1)
         outputs: list[Tensor] = []
         alignments: list[Tensor] = []
         # Without autograd, frames go into one preallocated tensor: thousands of small
         # long-lived tensors between the steps' large temporaries fragment the allocator's heap
         # (gigabytes over a 10-minute clip).
         buffer = None if torch.is_grad_enabled() else memory.new_empty(batch, steps, self.out_dim)
-        cells = None if torch.is_grad_enabled() else self.inference_cells(batch)
         previous = go
         # Which steps are fed the target, drawn once: no host sync inside the loop.
         feed = [targets is not None] * steps
@@ -343,7 +373,7 @@ class Decoder(nn.Module):
             ).tolist()
             feed[0] = True  # the go frame
         for t in range(steps):
-            frame = fed[:, t] if feed[t] else self.prenet(previous, prenet_dropout, generator)
+            frame = fed[t] if feed[t] else project(self.prenet(previous, prenet_dropout, generator))
             previous, weights, state = self.step(frame, memory, processed, state, t, lengths, cells)
             if buffer is None:
                 outputs.append(previous)

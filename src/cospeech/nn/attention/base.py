@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import torch
 from torch import Tensor, nn
@@ -41,8 +41,11 @@ class Attention(nn.Module, ABC):
     and are 0 elsewhere (always 0 on padding); an item of a padded batch gets what it gets alone.
     """
 
-    def process_memory(self, memory: Tensor) -> Tensor:
-        """``(B, T_in, D)`` -> whatever :meth:`forward` reads as ``processed_memory``."""
+    def process_memory(self, memory: Tensor) -> Any:
+        """``(B, T_in, D)`` -> whatever :meth:`forward` reads as ``processed_memory``.
+
+        Usually a tensor; a variant may return its own per-sequence object.
+        """
         return memory
 
     def init_state(self, memory: Tensor, lengths: Tensor) -> AttentionState:
@@ -55,7 +58,7 @@ class Attention(nn.Module, ABC):
         self,
         query: Tensor,
         memory: Tensor,
-        processed_memory: Tensor,
+        processed_memory: Any,
         state: AttentionState,
         step: int,
         lengths: Tensor,

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
+from cospeech.nn.deferred import DeferredRows
 
 __all__ = [
     "ContentAttention",
@@ -31,7 +34,8 @@ class ContentAttention(Attention):
         self.memory = nn.Linear(memory_dim, attention_dim, bias=False)
         self.v = nn.Linear(attention_dim, 1, bias=False)
 
-    def process_memory(self, memory: Tensor) -> Tensor:  # noqa: D102
+    # Any, not Tensor: a subclass may process the memory into its own per-sequence object.
+    def process_memory(self, memory: Tensor) -> Any:  # noqa: D102
         return self.memory(memory)
 
     def location_term(self, state: AttentionState) -> Tensor | float:
@@ -46,7 +50,7 @@ class ContentAttention(Attention):
         self,
         query: Tensor,
         memory: Tensor,
-        processed_memory: Tensor,
+        processed_memory: Any,
         state: AttentionState,
         step: int,
         lengths: Tensor,
@@ -91,12 +95,6 @@ class LocationSensitiveAttention(ContentAttention):
         return self.location_dense(self.location_conv(stacked).transpose(1, 2))
 
 
-def _rows(x: Tensor, rows: Tensor) -> Tensor:
-    """``(B, T, D)`` -> ``(B, W, D)``: the flattened-batch ``rows`` (``B * W`` of them)."""
-    batch, _, dim = x.shape
-    return x.reshape(-1, dim).index_select(0, rows).view(batch, -1, dim)
-
-
 @ATTENTIONS.register("locality_constrained")
 class LocalityConstrainedAttention(LocationSensitiveAttention):
     """Location-sensitive attention restricted to encoder frames ``[t - W, t + W]`` (the preset).
@@ -127,6 +125,16 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         super().__init__(query_dim, memory_dim, attention_dim, n_filters, kernel_size)
         self.window = window
 
+    def process_memory(self, memory: Tensor) -> DeferredRows:
+        """The processed memory beside the memory, one row per frame of the flattened batch.
+
+        Each step takes its window's rows of both at once; in training their gradients are
+        summed in one buffer (:class:`~cospeech.nn.deferred.DeferredRows`), not one
+        source-sized gradient per step.
+        """
+        both = torch.cat([self.memory(memory), memory], -1)
+        return DeferredRows(both.reshape(-1, both.shape[-1]))
+
     def bounds(self, lengths: Tensor, step: int) -> tuple[Tensor, Tensor]:
         """``(first, last)`` allowed encoder frame of every item, ``(B,)`` each."""
         last_valid = lengths - 1
@@ -147,7 +155,7 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         self,
         query: Tensor,
         memory: Tensor,
-        processed_memory: Tensor,
+        processed_memory: DeferredRows,
         state: AttentionState,
         step: int,
         lengths: Tensor,
@@ -176,11 +184,11 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         # Window rows by index_select on the flattened batch: several times faster than a
         # gather with an index expanded over the feature dimension (8 vs 50 us at 61 x 512).
         rows = (index + torch.arange(batch, device=index.device)[:, None] * max_len).reshape(-1)
-        window_memory = _rows(processed_memory, rows)
-        hidden = self.query(query)[:, None, :] + location + window_memory
+        window = processed_memory(rows).view(batch, width, -1)
+        keys, values = torch.split(window, [location.shape[-1], memory.shape[-1]], -1)
+        hidden = self.query(query)[:, None, :] + location + keys
         energies = self.v(torch.tanh(hidden)).squeeze(-1).masked_fill(~valid, -torch.inf)
         window_weights = F.softmax(energies, dim=1) * valid
-        values = _rows(memory, rows)
         context = torch.bmm(window_weights[:, None, :], values).squeeze(1)
         weights = memory.new_zeros(batch, max_len).scatter_add(1, index, window_weights)
         return context, weights, AttentionState(weights, state.cumulative + weights)

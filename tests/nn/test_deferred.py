@@ -1,0 +1,153 @@
+"""Deferred weight and row gradients equal autograd's, for a cell, rows, and the whole model."""
+
+import pytest
+import torch
+from torch import Tensor, nn
+
+from cospeech.models import Tacotron2Gesture
+from cospeech.nn.attention import LocalityConstrainedAttention
+from cospeech.nn.deferred import DeferredLSTMCell, DeferredRows
+from cospeech.nn.tacotron2 import Decoder
+
+
+def close(a: Tensor, b: Tensor) -> None:
+    torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
+
+
+@pytest.mark.parametrize("projected", [0, 5])
+@pytest.mark.parametrize("bias", [True, False])
+def test_deferred_cell_equals_autograd_through_the_cell(projected, bias):
+    torch.manual_seed(0)
+    cell = nn.LSTMCell(12, 16, bias=bias)
+    steps, batch = 7, 3
+    first = torch.randn(steps, batch, 5, requires_grad=True)
+    second = torch.randn(steps, batch, 7, requires_grad=True)
+    weights = torch.randn(steps, batch, 16)
+
+    def run(deferred: bool) -> tuple[Tensor, list[Tensor]]:
+        state = (torch.zeros(batch, 16), torch.zeros(batch, 16))
+        runner = DeferredLSTMCell(cell, steps, batch, projected) if deferred else None
+        outputs = []
+        for t in range(steps):
+            if runner is None:
+                state = cell(torch.cat([first[t], second[t]], -1), state)
+            else:
+                head = runner.project(first[t]) if projected else first[t]
+                state = runner((head, second[t]), state)
+            outputs.append(state[0])
+        loss = (torch.stack(outputs) * weights).sum()
+        params = [first, second, *cell.parameters()]
+        return loss, list(torch.autograd.grad(loss, params))
+
+    loss, grads = run(deferred=False)
+    deferred_loss, deferred_grads = run(deferred=True)
+    close(deferred_loss, loss)
+    for got, expected in zip(deferred_grads, grads, strict=True):
+        close(got, expected)
+
+
+def test_deferred_cell_refuses_more_steps_than_it_was_built_for():
+    cell = nn.LSTMCell(4, 4)
+    runner = DeferredLSTMCell(cell, steps=1, batch=1)
+    state = (torch.zeros(1, 4), torch.zeros(1, 4))
+    runner((torch.zeros(1, 4),), state)
+    with pytest.raises(RuntimeError, match="more times than its steps"):
+        runner((torch.zeros(1, 4),), state)
+
+
+def test_deferred_rows_equal_index_select_and_its_gradient():
+    torch.manual_seed(0)
+    source = torch.randn(10, 4, requires_grad=True)
+    picks = [torch.tensor([0, 3, 3, 9]), torch.tensor([1, 1]), torch.tensor([9, 0, 5])]
+    scale = [torch.randn(len(p), 4) for p in picks]
+    rows = DeferredRows(source)
+    deferred = sum(
+        ((rows(p) * s).sum() for p, s in zip(picks, scale, strict=True)), torch.zeros(())
+    )
+    plain = sum(
+        ((source.index_select(0, p) * s).sum() for p, s in zip(picks, scale, strict=True)),
+        torch.zeros(()),
+    )
+    close(deferred, plain)
+    (got,) = torch.autograd.grad(deferred, source)
+    (expected,) = torch.autograd.grad(plain, source)
+    close(got, expected)
+    with torch.no_grad():
+        close(DeferredRows(source)(picks[0]), source[picks[0]])
+
+
+class _IndexSelectRows(LocalityConstrainedAttention):
+    """Window rows by plain index_select: autograd's own gradient, one per step."""
+
+    def process_memory(self, memory: Tensor):  # type: ignore[override]
+        both = torch.cat([self.memory(memory), memory], -1)
+        flat = both.reshape(-1, both.shape[-1])
+        return lambda rows: flat.index_select(0, rows)
+
+
+class _CellModules(Decoder):
+    def training_cells(self, steps, batch_size):  # type: ignore[override]
+        return None
+
+
+class _AutogradTacotron2(Tacotron2Gesture):
+    decoder_class = _CellModules
+
+
+SIZES = dict(
+    in_dim=10, out_dim=6, encoder_dim=16, prenet_dim=8, attention_rnn_dim=32,
+    decoder_rnn_dim=24, postnet_channels=8,
+)  # fmt: skip
+
+
+@pytest.mark.parametrize("teacher_forcing", [1.0, 0.6])
+def test_model_loss_and_gradients_equal_autograds(teacher_forcing):
+    """Padded batch, dropout on, scheduled sampling: the same loss and every gradient."""
+    torch.manual_seed(0)
+    attention = dict(class_path="locality_constrained", init_args=dict(window=4))
+    ours = Tacotron2Gesture(**SIZES, attention=attention).train()
+    reference = _AutogradTacotron2(**SIZES, attention=_IndexSelectRows(32, 16, window=4)).train()
+    reference.load_state_dict(ours.state_dict())
+    inputs, targets = torch.randn(3, 30, 10), torch.randn(3, 30, 6)
+    lengths = torch.tensor([30, 22, 9])
+
+    def loss_and_grads(model: Tacotron2Gesture) -> tuple[Tensor, dict[str, Tensor]]:
+        torch.manual_seed(5)  # the same dropout masks and scheduled-sampling draws
+        out = model(inputs, lengths, targets, teacher_forcing=teacher_forcing)
+        loss = ((out.decoder - targets) ** 2).mean() + ((out.postnet - targets) ** 2).mean()
+        model.zero_grad()
+        loss.backward()
+        return loss.detach(), {n: p.grad.clone() for n, p in model.named_parameters()}
+
+    loss, grads = loss_and_grads(reference)
+    our_loss, our_grads = loss_and_grads(ours)
+    close(our_loss, loss)
+    assert our_grads.keys() == grads.keys()
+    for name, grad in grads.items():
+        assert grad.abs().max() > 0, name  # every parameter is reached
+        close(our_grads[name], grad)
+
+
+def test_under_bfloat16_autocast_the_gradients_are_as_close_to_fp32_as_autograds():
+    torch.manual_seed(0)
+    attention = dict(class_path="locality_constrained", init_args=dict(window=4))
+    ours = Tacotron2Gesture(**SIZES, attention=attention).train()
+    reference = _AutogradTacotron2(**SIZES, attention=_IndexSelectRows(32, 16, window=4)).train()
+    reference.load_state_dict(ours.state_dict())
+    inputs, targets = torch.randn(3, 30, 10), torch.randn(3, 30, 6)
+    lengths = torch.tensor([30, 22, 9])
+
+    def gradient(model: Tacotron2Gesture, bf16: bool) -> Tensor:
+        torch.manual_seed(5)
+        model.zero_grad()
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            out = model(inputs, lengths, targets, teacher_forcing=0.6)
+            loss = ((out.postnet.float() - targets) ** 2).mean()
+        loss.backward()
+        assert all(p.grad.dtype == torch.float32 for p in model.parameters())
+        return torch.cat([p.grad.flatten() for p in model.parameters()])
+
+    fp32 = gradient(reference, bf16=False)
+    theirs = float((gradient(reference, bf16=True) - fp32).norm() / fp32.norm())
+    mine = float((gradient(ours, bf16=True) - fp32).norm() / fp32.norm())
+    assert mine < max(1.5 * theirs, 0.02), (mine, theirs)
