@@ -15,7 +15,7 @@ from pathlib import Path
 from cospeech.data.clip import SAMPLE_RATE, Clip
 from cospeech.errors import MetadataError
 
-__all__ = ["ClipEntry", "Genea2022Dataset", "read_metadata"]
+__all__ = ["ClipEntry", "Genea2022Dataset", "find_clip", "metadata_path", "read_metadata"]
 
 
 @dataclass(frozen=True)
@@ -76,23 +76,35 @@ def read_metadata(
                 number,
             )
         name, fingers, speaker = fields
-        if not speaker.isdigit():
-            if number == 1 and not rows:
-                continue  # a header line
-            raise MetadataError(f"speaker id {speaker!r} is not a whole number", path, number)
-        if fingers not in ("finger_incl", "no_finger"):
-            raise MetadataError(
-                f"finger field {fingers!r}: expected 'finger_incl' or 'no_finger'", path, number
-            )
-        sid = int(speaker)
-        if sid < 1 or (n_speakers is not None and sid > n_speakers):
-            top = "" if n_speakers is None else f" to {n_speakers}"
-            raise MetadataError(f"speaker id {sid} outside the range 1{top}", path, number)
+        if not speaker.isdigit() and number == 1 and not rows:
+            continue  # a header line
+        sid = parse_speaker(speaker, n_speakers, path, number)
+        has_fingers = parse_fingers(fingers, path, number)
         if name in seen:
             raise MetadataError(f"clip {name!r} already listed on line {seen[name]}", path, number)
         seen[name] = number
-        rows.append((name, fingers == "finger_incl", sid - 1))
+        rows.append((name, has_fingers, sid))
     return rows
+
+
+def parse_speaker(value: str, n_speakers: int | None, path: Path, line: int) -> int:
+    """A metadata speaker id (from 1, to ``n_speakers`` when given) as a zero-based index."""
+    if not value.isdigit():
+        raise MetadataError(f"speaker id {value!r} is not a whole number", path, line)
+    sid = int(value)
+    if sid < 1 or (n_speakers is not None and sid > n_speakers):
+        top = "" if n_speakers is None else f" to {n_speakers}"
+        raise MetadataError(f"speaker id {sid} outside the range 1{top}", path, line)
+    return sid - 1
+
+
+def parse_fingers(value: str, path: Path, line: int) -> bool:
+    """A metadata finger field: ``finger_incl`` (True) or ``no_finger`` (False)."""
+    if value not in ("finger_incl", "no_finger"):
+        raise MetadataError(
+            f"finger field {value!r}: expected 'finger_incl' or 'no_finger'", path, line
+        )
+    return value == "finger_incl"
 
 
 class Genea2022Dataset:
@@ -117,13 +129,7 @@ class Genea2022Dataset:
         )
 
     def _metadata_path(self, split: str) -> Path | None:
-        for candidate in (
-            self.root / split / f"{split}_metadata.csv",
-            self.root / f"{split}_metadata.csv",
-        ):
-            if candidate.is_file():
-                return candidate
-        return None
+        return metadata_path(self.root, split)
 
     def entries(self, split: str) -> tuple[list[ClipEntry], list[str]]:
         """The split's clips, and a line for each problem in it.
@@ -134,30 +140,54 @@ class Genea2022Dataset:
         metadata = self._metadata_path(split)
         if metadata is None:
             raise MetadataError(f"no {split}_metadata.csv for split {split!r}", self.root / split)
-        folder = self.root / split
-        has_motion = (folder / "bvh").is_dir()
-        entries, problems = [], []
+        entries: list[ClipEntry] = []
+        problems: list[str] = []
         for name, fingers, speaker in read_metadata(metadata, self.n_speakers):
-            wav = folder / "wav" / f"{name}.wav"
-            tsv = folder / "tsv" / f"{name}.tsv"
-            bvh = folder / "bvh" / f"{name}.bvh"
-            if not wav.is_file():
-                problems.append(f"{split}/{name}: missing {wav}")
-                continue
-            if has_motion and not bvh.is_file():
-                problems.append(f"{split}/{name}: missing {bvh}")
-                continue
-            if not tsv.is_file():
-                problems.append(f"{split}/{name}: no transcript {tsv}; text features are silence")
-            entries.append(
-                ClipEntry(
-                    name=name,
-                    split=split,
-                    wav=wav,
-                    tsv=tsv if tsv.is_file() else None,
-                    bvh=bvh if has_motion else None,
-                    speaker=speaker,
-                    has_fingers=fingers,
-                )
-            )
+            entry = find_clip(self.root / split, split, name, speaker, fingers, problems)
+            if entry is not None:
+                entries.append(entry)
         return entries, problems
+
+
+def find_clip(
+    folder: Path,
+    split: str,
+    name: str,
+    speaker: int,
+    has_fingers: bool,
+    problems: list[str],
+    label: str | None = None,
+) -> ClipEntry | None:
+    """The entry of clip ``name`` in ``folder/{wav,tsv,bvh}``, or None (a line in ``problems``).
+
+    A clip without audio, or without motion where ``folder/bvh`` exists, is left out; a missing
+    transcript is only reported. ``label`` names the clip in problems (default ``split/name``).
+    """
+    label = label or f"{split}/{name}"
+    wav, tsv, bvh = (folder / kind / f"{name}.{kind}" for kind in ("wav", "tsv", "bvh"))
+    has_motion = (folder / "bvh").is_dir()
+    if not wav.is_file():
+        problems.append(f"{label}: missing {wav}")
+        return None
+    if has_motion and not bvh.is_file():
+        problems.append(f"{label}: missing {bvh}")
+        return None
+    if not tsv.is_file():
+        problems.append(f"{label}: no transcript {tsv}; text features are silence")
+    return ClipEntry(
+        name=name,
+        split=split,
+        wav=wav,
+        tsv=tsv if tsv.is_file() else None,
+        bvh=bvh if has_motion else None,
+        speaker=speaker,
+        has_fingers=has_fingers,
+    )
+
+
+def metadata_path(root: Path, split: str) -> Path | None:
+    """``<split>_metadata.csv`` in the split folder or beside it, or None."""
+    for candidate in (root / split / f"{split}_metadata.csv", root / f"{split}_metadata.csv"):
+        if candidate.is_file():
+            return candidate
+    return None

@@ -1,4 +1,4 @@
-"""A small, learnable synthetic corpus in the GENEA 2022 layout (no data needed).
+"""A small, learnable synthetic corpus in the GENEA 2022 layout, or the 2023 dyadic one.
 
 ``write_synthetic_corpus(root)`` writes ``<split>/{wav,tsv,bvh}/`` and
 ``<split>/<split>_metadata.csv`` as the GENEA 2022 release lays them out (the test split without
@@ -20,6 +20,10 @@ from the speech:
   amplitude (arm raise, elbow bend, wrist flick); the head nods on onsets; the chest leans with
   the phrase loudness. In pauses ``g`` decays to the rest pose (arms down). A slow sway of a
   few degrees, with a phase per clip, is the part no model can predict.
+- **Dyadic recordings** (``write_synthetic_dyadic_corpus``, the GENEA 2023 layout): two such clips
+  of independent speech, the main agent's and its interlocutor's; the main agent also nods while
+  the interlocutor talks (:func:`listener_nods`), which only a model given the interlocutor's
+  speech can predict.
 """
 
 from __future__ import annotations
@@ -33,9 +37,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.atomic import atomic_path
+from cospeech.data.genea2023 import HEADER, INTERLOCUTOR, MAIN
 from cospeech.motion import Motion, genea_skeleton, write_bvh
 
-__all__ = ["SyntheticSpeaker", "synthesize_clip", "write_synthetic_corpus"]
+__all__ = [
+    "SyntheticSpeaker",
+    "listener_nods",
+    "synthesize_clip",
+    "write_synthetic_corpus",
+    "write_synthetic_dyadic_corpus",
+]
 
 # fmt: off
 VOCABULARY = (
@@ -173,11 +184,7 @@ def _motion(
 ) -> Motion:
     sk = genea_skeleton()
     frames = int(seconds * fps)
-    hop = int(rate / fps)
-    rms = np.sqrt(
-        np.add.reduceat(audio.astype(np.float64) ** 2, np.arange(0, frames * hop, hop)) / hop
-    )
-    loud = np.clip(rms[:frames] / max(rms.max(), 1e-9), 0, 1)
+    loud = _loudness(audio, frames, rate, fps)
     impulses = np.zeros(frames)
     for onset in onsets:
         k = int(onset * fps)
@@ -188,10 +195,10 @@ def _motion(
     phrase = np.convolve(loud, np.ones(int(fps)) / fps, mode="same")
     sway = np.sin(2 * np.pi * 0.13 * np.arange(frames) / fps + rng.uniform(0, 2 * np.pi))
     channels = np.broadcast_to(sk.rest_channels(), (frames, sk.n_channels)).copy()
+    motion = Motion(sk, channels, 1.0 / fps)
 
     def rotate(joint: str, axis: str, degrees: NDArray[np.float64]) -> None:
-        j = sk.index(joint)
-        channels[:, sk.rotation_columns(j)[sk.rotation_order(j).index(axis)]] += degrees
+        _rotate(motion, joint, axis, degrees)
 
     a = speaker.amplitude
     for side, weight, sign in (("r", speaker.right_hand, 1.0), ("l", speaker.left_hand, -1.0)):
@@ -204,8 +211,42 @@ def _motion(
     rotate("b_spine1", "Z", 2.5 * sway)
     root = sk.position_columns(sk.index("body_world"))
     assert root is not None
-    channels[:, root[0]] += 0.3 * sway
-    return Motion(sk, channels, 1.0 / fps)
+    motion.channels[:, root[0]] += 0.3 * sway
+    return motion
+
+
+def _rotate(motion: Motion, joint: str, axis: str, degrees: NDArray[np.float64]) -> None:
+    sk = motion.skeleton
+    j = sk.index(joint)
+    motion.channels[:, sk.rotation_columns(j)[sk.rotation_order(j).index(axis)]] += degrees
+
+
+def _loudness(
+    audio: NDArray[np.float32], frames: int, rate: int, fps: float
+) -> NDArray[np.float64]:
+    """Per-frame RMS of ``audio``, normalised by its peak, ``(frames,)`` in [0, 1]."""
+    hop = int(rate / fps)
+    rms = np.sqrt(
+        np.add.reduceat(audio.astype(np.float64) ** 2, np.arange(0, frames * hop, hop)) / hop
+    )
+    loud: NDArray[np.float64] = np.clip(rms[:frames] / max(rms.max(), 1e-9), 0, 1)
+    return loud
+
+
+def listener_nods(
+    interlocutor_audio: NDArray[np.float32], frames: int, rate: int = 44100, fps: float = 30.0
+) -> NDArray[np.float64]:
+    """``(frames,)`` head pitch, degrees, of a listener nodding along to the other's speech.
+
+    The interlocutor's loudness, smoothed over 0.5 s, drives nods at 2 Hz: what the main agent
+    of the synthetic dyadic corpus does while its interlocutor talks, which only a model that
+    hears the interlocutor can predict.
+    """
+    loud = _loudness(interlocutor_audio, frames, rate, fps)
+    talking = np.convolve(loud, np.ones(int(fps / 2)) / int(fps / 2), mode="same")
+    t = np.arange(frames) / fps
+    nods: NDArray[np.float64] = 18.0 * talking * (0.5 + 0.5 * np.sin(2 * np.pi * 2.0 * t))
+    return nods
 
 
 def _write_wav(path: Path, audio: NDArray[np.float32], rate: int) -> None:
@@ -249,17 +290,84 @@ def write_synthetic_corpus(
             audio, rows, motion = synthesize_clip(
                 seconds, speakers[speaker], seed * 100003 + number, sample_rate
             )
-            _write_wav(root / split / "wav" / f"{name}.wav", audio, sample_rate)
-            tsv = "".join(f"{s:g}\t{e:g}\t{w}\n" for s, e, w in rows)
-            (root / split / "tsv" / f"{name}.tsv").write_text(tsv, encoding="utf-8")
-            if split != "tst":
-                write_bvh(motion, root / split / "bvh" / f"{name}.bvh")
+            main_motion = motion if split != "tst" else None
+            _write_clip(root / split, name, audio, rows, main_motion, sample_rate)
             metadata.append([name, "no_finger", speaker + 1])
             number += 1
         with open(root / split / f"{split}_metadata.csv", "w", newline="") as f:
             csv.writer(f).writerows(metadata)
     _write_vectors(root / "vectors.vec", seed)
     return root
+
+
+def write_synthetic_dyadic_corpus(
+    root: str | PathLike[str],
+    clips: dict[str, int] | None = None,
+    seconds: float = 20.0,
+    n_speakers: int = 3,
+    seed: int = 0,
+    sample_rate: int = 44100,
+) -> Path:
+    """Writes a corpus in the GENEA 2023 dyadic layout and returns ``root``.
+
+    Each recording is two synthetic clips (the module's rule, independent speech): the
+    interlocutor's as it is, and the main agent's with :func:`listener_nods` added to its head,
+    driven by the interlocutor's speech. ``<split>/main-agent/`` and ``<split>/interloctr/``
+    hold ``wav``, ``tsv`` and ``bvh`` (no main-agent ``bvh`` in ``tst``), and
+    ``<split>/<split>_metadata.csv`` the 2023 header and rows. Arguments as
+    :func:`write_synthetic_corpus`; the main agent of recording ``k`` is speaker ``k mod n``, its
+    interlocutor the next one.
+    """
+    root = Path(root)
+    clips = clips or {"trn": 6, "val": 2, "tst": 1}
+    speakers = [SyntheticSpeaker.make(i, n_speakers) for i in range(n_speakers)]
+    number = 0
+    for split, count in clips.items():
+        rows_out: list[list[object]] = [list(HEADER)]
+        for k in range(count):
+            name = f"{split}_dyadic_{k:03d}"
+            main, other = number % n_speakers, (number + 1) % n_speakers
+            base = seed * 100003 + 2 * number
+            other_audio, other_rows, other_motion = synthesize_clip(
+                seconds, speakers[other], base + 1, sample_rate
+            )
+            audio, rows, motion = synthesize_clip(seconds, speakers[main], base, sample_rate)
+            nods = listener_nods(other_audio, motion.n_frames, sample_rate)
+            _rotate(motion, "b_head", "X", nods)
+            main_motion = None if split == "tst" else motion
+            _write_clip(root / split / MAIN, name, audio, rows, main_motion, sample_rate)
+            _write_clip(
+                root / split / INTERLOCUTOR,
+                name,
+                other_audio,
+                other_rows,
+                other_motion,
+                sample_rate,
+            )
+            rows_out.append([name, main + 1, "no_finger", other + 1, "no_finger"])
+            number += 1
+        with open(root / split / f"{split}_metadata.csv", "w", newline="") as f:
+            csv.writer(f).writerows(rows_out)
+    _write_vectors(root / "vectors.vec", seed)
+    return root
+
+
+def _write_clip(
+    folder: Path,
+    name: str,
+    audio: NDArray[np.float32],
+    rows: list[tuple[float, float, str]],
+    motion: Motion | None,
+    rate: int = 44100,
+) -> None:
+    """``folder/{wav,tsv}/name.*``, and ``folder/bvh/name.bvh`` when there is motion."""
+    for kind in ("wav", "tsv") + (("bvh",) if motion is not None else ()):
+        (folder / kind).mkdir(parents=True, exist_ok=True)
+    _write_wav(folder / "wav" / f"{name}.wav", audio, rate)
+    tsv = "".join(f"{s:g}\t{e:g}\t{w}\n" for s, e, w in rows)
+    (folder / "tsv" / f"{name}.tsv").write_text(tsv, encoding="utf-8")
+    if motion is not None:
+        write_bvh(motion, folder / "bvh" / f"{name}.bvh")
 
 
 def _write_vectors(path: Path, seed: int, dim: int = 300) -> None:
