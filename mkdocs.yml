@@ -11,6 +11,7 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Training on GENEA 2022: training.md
+  - GENEA 2023 dyadic data: dyadic.md
   - Recipes: recipes.md
   - The command line: cli.md
   - Evaluation and previews: evaluation.md

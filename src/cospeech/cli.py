@@ -68,13 +68,15 @@ def _cmd_preprocess(args: argparse.Namespace) -> int:
 
 
 def _cmd_synthetic(args: argparse.Namespace) -> int:
-    from cospeech.data.synthetic import write_synthetic_corpus
+    from cospeech.data.synthetic import write_synthetic_corpus, write_synthetic_dyadic_corpus
 
     clips = {"trn": args.train, "val": args.val, "tst": args.test}
-    root = write_synthetic_corpus(
+    write = write_synthetic_dyadic_corpus if args.dyadic else write_synthetic_corpus
+    root = write(
         args.out, {k: v for k, v in clips.items() if v}, args.seconds, args.speakers, args.seed
     )
-    print(f"wrote {sum(clips.values())} clips of {args.seconds:g} s to {root}")
+    kind = "dyadic recordings (GENEA 2023 layout)" if args.dyadic else "clips"
+    print(f"wrote {sum(clips.values())} {kind} of {args.seconds:g} s to {root}")
     return 0
 
 
@@ -97,15 +99,44 @@ def _generation_inputs(args: argparse.Namespace) -> tuple[list[GenerationInput],
         wavs = sorted(wav.glob("*.wav"))
         if not wavs:
             raise InputFileError("no .wav files in this folder", wav)
-        tsv_dir = None if args.tsv is None else Path(args.tsv)
         items = []
         for w in wavs:
-            tsv = None if tsv_dir is None else tsv_dir / f"{w.stem}.tsv"
-            items.append(GenerationInput(w, tsv if tsv and tsv.is_file() else None, args.speaker))
+            tsv = _beside(args.tsv, w.stem, "tsv")
+            items.append(GenerationInput(w, tsv, args.speaker, interlocutor=_interlocutor(args, w)))
         return items, True
     if not wav.is_file():
         raise InputFileError("audio file not found", wav)
-    return [GenerationInput(wav, args.tsv, args.speaker)], False
+    return [GenerationInput(wav, args.tsv, args.speaker, interlocutor=_interlocutor(args))], False
+
+
+def _beside(folder: str | None, stem: str, kind: str) -> Path | None:
+    """``folder/stem.kind`` when it exists, else None."""
+    path = None if folder is None else Path(folder) / f"{stem}.{kind}"
+    return path if path is not None and path.is_file() else None
+
+
+def _interlocutor(args: argparse.Namespace, wav: Path | None = None) -> GenerationInput | None:
+    """The interlocutor's input from the --interlocutor-* options (per stem for folders)."""
+    from cospeech.errors import InputFileError
+    from cospeech.generate import GenerationInput
+
+    if args.interlocutor_wav is None:
+        if args.interlocutor_tsv or args.interlocutor_bvh:
+            raise InputFileError("--interlocutor-tsv/--interlocutor-bvh need --interlocutor-wav")
+        return None
+    if wav is None:  # one clip: the options name files
+        other = Path(args.interlocutor_wav)
+        if not other.is_file():
+            raise InputFileError("interlocutor audio file not found", other)
+        tsv, bvh = args.interlocutor_tsv, args.interlocutor_bvh
+    else:  # folders: the files with the main clip's stem
+        found = _beside(args.interlocutor_wav, wav.stem, "wav")
+        if found is None:
+            raise InputFileError(f"no interlocutor audio {wav.stem}.wav", args.interlocutor_wav)
+        other = found
+        tsv = _beside(args.interlocutor_tsv, wav.stem, "tsv")
+        bvh = _beside(args.interlocutor_bvh, wav.stem, "bvh")
+    return GenerationInput(other, tsv, args.interlocutor_speaker, bvh=bvh)
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:
@@ -270,14 +301,20 @@ def build_parser() -> argparse.ArgumentParser:
         description="Generates motion for speech with a checkpoint of `cospeech fit`, which "
         "carries everything needed (features, statistics, representation, skeleton). One clip: "
         "--wav a.wav [--tsv a.tsv] [--speaker N] -o a.bvh. Many, batched: --wav DIR [--tsv DIR] "
-        "-o OUTDIR, or --data ROOT --split tst -o OUTDIR (GENEA 2022 layout, speakers from its "
-        "metadata). Files already in OUTDIR are skipped, so a rerun finishes an interrupted run.",
+        "-o OUTDIR, or --data ROOT --split tst -o OUTDIR (GENEA 2022 or 2023 layout, speakers "
+        "from its metadata). Models with interlocutor features (genea2023_dyadic) also take the "
+        "other party's --interlocutor-wav/-tsv/-bvh (files, or folders with the same stems). "
+        "Files already in OUTDIR are skipped, so a rerun finishes an interrupted run.",
     )
     p.add_argument("--checkpoint", required=True, help="the .ckpt file")
     p.add_argument("--wav", help="speech audio file, or a folder of .wav files")
     p.add_argument("--tsv", help="its transcript (file, or folder of .tsv with the same stems)")
     p.add_argument("--speaker", type=int, help="zero-based speaker index (default: none)")
-    p.add_argument("--data", help="a GENEA 2022-layout dataset root instead of --wav")
+    p.add_argument("--interlocutor-wav", help="the interlocutor's audio (file or folder)")
+    p.add_argument("--interlocutor-tsv", help="the interlocutor's transcript (file or folder)")
+    p.add_argument("--interlocutor-bvh", help="the interlocutor's motion (file or folder)")
+    p.add_argument("--interlocutor-speaker", type=int, help="its zero-based speaker index")
+    p.add_argument("--data", help="a GENEA 2022- or 2023-layout dataset root instead of --wav")
     p.add_argument("--split", default="tst", help="its split (default: %(default)s)")
     p.add_argument("-o", "--out", required=True, help="output .bvh file, or folder")
     p.add_argument("--word-vectors", help="the .vec/.bin file, if the checkpoint only names it")
@@ -361,7 +398,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_preprocess)
     p = sub.add_parser(
         "synthetic",
-        help="write a small learnable synthetic corpus in the GENEA 2022 layout",
+        help="write a small learnable synthetic corpus in the GENEA 2022 layout (or 2023's)",
+    )
+    p.add_argument(
+        "--dyadic",
+        action="store_true",
+        help="GENEA 2023's dyadic layout: a main agent that listens to an interlocutor",
     )
     p.add_argument("--out", required=True, help="destination folder")
     p.add_argument("--train", type=int, default=6, help="training clips")

@@ -37,7 +37,7 @@ from cospeech.bundle import (
 )
 from cospeech.data.clip import SAMPLE_RATE, Clip
 from cospeech.data.datamodule import collate_clips
-from cospeech.data.genea2022 import Genea2022Dataset
+from cospeech.data.genea2023 import open_dataset
 from cospeech.errors import CheckpointError, CospeechError, GenerationError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.models import Tacotron2Gesture
@@ -53,12 +53,24 @@ Path_ = str | PathLike[str]
 
 @dataclass(frozen=True)
 class GenerationInput:
-    """One clip to generate for: its audio, optional transcript and speaker, and a name."""
+    """One clip to generate for: its audio, optional transcript and speaker, and a name.
+
+    Args:
+        wav: The speech (a file or a loaded clip).
+        tsv: Its transcript.
+        speaker: Zero-based speaker index.
+        name: Output name (default: the file stem).
+        interlocutor: In a dyadic recording, the other party's input (its ``bvh`` is read), for
+            models with interlocutor features.
+        bvh: The party's motion: read for an interlocutor only.
+    """
 
     wav: Path_ | Clip
     tsv: Path_ | None = None
     speaker: int | None = None
     name: str | None = None
+    interlocutor: GenerationInput | None = None
+    bvh: Path_ | None = None
 
     @property
     def label(self) -> str:
@@ -69,13 +81,22 @@ class GenerationInput:
 
 
 def dataset_inputs(root: Path_, split: str) -> tuple[list[GenerationInput], list[str]]:
-    """The clips of a GENEA 2022-layout split as inputs (speakers from its metadata).
+    """The clips of a GENEA 2022- or 2023-layout split as inputs (speakers from its metadata).
+
+    In the 2023 layout each input carries its interlocutor's (with its motion).
 
     Returns:
         The inputs, and the problems the dataset reader found (missing files and such).
     """
-    entries, problems = Genea2022Dataset(root).entries(split)
-    return [GenerationInput(e.wav, e.tsv, e.speaker, e.name) for e in entries], problems
+    entries, problems = open_dataset(root).entries(split)
+    items = []
+    for e in entries:
+        other = getattr(e, "interlocutor", None)
+        interlocutor = None
+        if other is not None:
+            interlocutor = GenerationInput(other.wav, other.tsv, other.speaker, bvh=other.bvh)
+        items.append(GenerationInput(e.wav, e.tsv, e.speaker, e.name, interlocutor))
+    return items, problems
 
 
 def load_checkpoint(path: Path_) -> dict[str, Any]:
@@ -267,10 +288,21 @@ class Generator:
         An input's speaker, when it names one, replaces the speaker of a clip given loaded.
         """
         if isinstance(item.wav, Clip):
-            if item.speaker is None:
-                return item.wav
-            return dataclasses.replace(item.wav, speaker=item.speaker)
-        return Clip.from_files(item.wav, item.tsv, item.speaker, sample_rate=self.sample_rate)
+            clip = item.wav
+            if item.speaker is not None:
+                clip = dataclasses.replace(clip, speaker=item.speaker)
+        else:
+            clip = Clip.from_files(item.wav, item.tsv, item.speaker, sample_rate=self.sample_rate)
+        if item.interlocutor is not None:
+            other = item.interlocutor
+            if isinstance(other.wav, Clip):
+                loaded = other.wav
+            else:
+                loaded = Clip.from_files(
+                    other.wav, other.tsv, other.speaker, other.bvh, self.sample_rate
+                )
+            clip = dataclasses.replace(clip, interlocutor=loaded)
+        return clip
 
     def features(self, clip: Clip) -> NDArray[np.float32]:
         """``(frames, D)`` normalised input features of a clip."""

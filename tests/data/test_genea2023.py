@@ -6,8 +6,8 @@ import pytest
 from cospeech.data.genea2023 import Genea2023Dataset, read_dyadic_metadata
 from cospeech.data.synthetic import (
     SyntheticSpeaker,
-    listener_nods,
     synthesize_clip,
+    synthesize_dyadic,
     write_synthetic_dyadic_corpus,
 )
 from cospeech.errors import MetadataError
@@ -70,28 +70,32 @@ def test_synthetic_dyadic_corpus_reads_back_with_both_parties(dyadic):
     assert clip.motion is not None and clip.interlocutor.motion is not None
     assert clip.n_frames == clip.interlocutor.n_frames == 119
     (test,), _ = dataset.entries("tst")
-    assert test.main.bvh is None and test.interlocutor.bvh is not None
+    assert test.bvh is None and test.interlocutor.bvh is not None
     loaded = test.load()
     assert loaded.motion is None and loaded.interlocutor.motion is not None
 
 
-def test_the_main_agent_nods_to_the_interlocutors_speech(dyadic):
+def test_the_main_agent_moves_along_with_the_interlocutor(dyadic):
     (entry, _), _ = Genea2023Dataset(dyadic).entries("trn")
     clip = entry.load(sample_rate=None)
-    # The same clip without its interlocutor: recording 0's seed and speaker (module rule).
-    _, _, alone = synthesize_clip(4.0, SyntheticSpeaker.make(0, 3), 0)
-    sk = clip.motion.skeleton
-    head = sk.index("b_head")
-    pitch = sk.rotation_columns(head)[sk.rotation_order(head).index("X")]
-    added = clip.motion.channels[:, pitch] - alone.channels[:, pitch]
-    expected = listener_nods(clip.interlocutor.audio, len(added), clip.sample_rate)
-    # The wav is 16-bit and the BVH has 6 decimals: equal to that precision.
-    np.testing.assert_allclose(added, expected, atol=0.05)
-    assert expected.max() > 5  # the nods are there, not a rounding error
-    others = [j for j in range(sk.n_channels) if j != pitch]
-    np.testing.assert_allclose(
-        clip.motion.channels[:, others], alone.channels[:, others], atol=1e-5
-    )
+    # Recording 0: main speaker 0, interlocutor 1, seed 0 (the writer's rule).
+    speakers = SyntheticSpeaker.make(0, 3), SyntheticSpeaker.make(1, 3)
+    (audio, _, motion), (other_audio, _, other_motion) = synthesize_dyadic(4.0, *speakers, 0)
+    _, _, alone = synthesize_clip(4.0, speakers[0], 0)
+    # Read back (16-bit audio, 6-decimal BVH) the files are the recording ...
+    np.testing.assert_allclose(clip.audio, audio, atol=1e-4)
+    np.testing.assert_allclose(clip.interlocutor.audio, other_audio, atol=1e-4)
+    np.testing.assert_allclose(clip.motion.channels, motion.channels, atol=1e-5)
+    np.testing.assert_allclose(clip.interlocutor.motion.channels, other_motion.channels, atol=1e-5)
+    # ... whose main agent speaks as alone but moves with the interlocutor's strokes.
+    _, _, other_alone = synthesize_clip(4.0, speakers[1], 1)
+    np.testing.assert_array_equal(other_motion.channels, other_alone.channels)
+    sk = motion.skeleton
+    arm = sk.rotation_columns(sk.index("b_r_forearm"))
+    added = np.abs(motion.channels[:, arm] - alone.channels[:, arm]).max(axis=1)
+    other_moves = np.abs(other_motion.channels[:, arm] - other_motion.channels[0, arm]).max(axis=1)
+    assert added.max() > 5  # degrees
+    assert np.corrcoef(added, other_moves)[0, 1] > 0.5
 
 
 def test_missing_interlocutor_files_leave_the_recording_out(dyadic, tmp_path):
@@ -104,4 +108,4 @@ def test_missing_interlocutor_files_leave_the_recording_out(dyadic, tmp_path):
     assert [e.name for e in entries] == ["trn_dyadic_001"]
     assert problems[0].startswith("trn/interloctr/trn_dyadic_000: missing ")
     assert problems[1].startswith("trn/main-agent/trn_dyadic_001: no transcript")
-    assert entries[0].main.tsv is None
+    assert entries[0].tsv is None

@@ -31,7 +31,8 @@ from numpy.typing import NDArray
 from cospeech.atomic import TEMPORARY_GLOB, atomic_path
 from cospeech.config import instantiate, load_config, recipe_section
 from cospeech.data.clip import FPS, SAMPLE_RATE
-from cospeech.data.genea2022 import ClipEntry, Genea2022Dataset
+from cospeech.data.genea2022 import ClipEntry
+from cospeech.data.genea2023 import open_dataset
 from cospeech.errors import ConfigError, CospeechError, InputFileError
 from cospeech.features.audio import preload_librosa
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
@@ -164,7 +165,7 @@ def preprocess(
     max_mismatch: float = 1.0,
     progress: bool = True,
 ) -> PreprocessSummary:
-    """Builds (or completes) the cache of a GENEA 2022-layout dataset.
+    """Builds (or completes) the cache of a GENEA 2022- or 2023-layout dataset (``open_dataset``).
 
     Args:
         root: The dataset root.
@@ -194,7 +195,8 @@ def preprocess(
         for e in spec["features"].get("extractors", [])
         if isinstance(e, dict) and e.get("class_path") == "speaker"
     ]
-    dataset = Genea2022Dataset(root, n_speakers=speaker_counts[0] if speaker_counts else None)
+    n_speakers = speaker_counts[0] if speaker_counts else None
+    dataset = open_dataset(root, n_speakers)
     cache = Path(cache)
     cache.mkdir(parents=True, exist_ok=True)
     for stale in cache.rglob(TEMPORARY_GLOB):  # left by a killed run
@@ -206,7 +208,10 @@ def preprocess(
         entries += found
         summary.problems += problems
     if not entries:
-        raise ConfigError(f"{root}: no clips found (expected <split>/wav/*.wav and metadata)")
+        raise ConfigError(
+            f"{root}: no clips found (expected <split>/wav/*.wav, or GENEA 2023's "
+            "<split>/main-agent/wav/*.wav, and metadata)"
+        )
 
     # The representation is fitted on the skeleton of the first clip with motion.
     rep_state = None

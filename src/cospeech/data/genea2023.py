@@ -11,13 +11,14 @@ is there, as a dyadic model conditions on it.
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from os import PathLike
 from pathlib import Path
 
 from cospeech.data.clip import SAMPLE_RATE, Clip
 from cospeech.data.genea2022 import (
     ClipEntry,
+    Genea2022Dataset,
     find_clip,
     metadata_path,
     parse_fingers,
@@ -25,7 +26,14 @@ from cospeech.data.genea2022 import (
 )
 from cospeech.errors import MetadataError
 
-__all__ = ["HEADER", "DyadicEntry", "DyadicRow", "Genea2023Dataset", "read_dyadic_metadata"]
+__all__ = [
+    "HEADER",
+    "DyadicEntry",
+    "DyadicRow",
+    "Genea2023Dataset",
+    "open_dataset",
+    "read_dyadic_metadata",
+]
 
 #: The metadata file's header line.
 HEADER = (
@@ -51,21 +59,21 @@ class DyadicRow:
 
 
 @dataclass(frozen=True)
-class DyadicEntry:
-    """One recording: the main agent's files and the interlocutor's.
+class DyadicEntry(ClipEntry):
+    """The main agent's clip entry (whose motion a model generates), with the interlocutor's.
 
     Args:
-        main: The main agent (whose motion a model generates).
-        interlocutor: The other party.
+        interlocutor: The other party's files and metadata.
     """
 
-    main: ClipEntry
     interlocutor: ClipEntry
 
-    @property
-    def name(self) -> str:
-        """The shared file stem."""
-        return self.main.name
+    @classmethod
+    def of(cls, main: ClipEntry, interlocutor: ClipEntry) -> DyadicEntry:
+        """The main agent's entry extended with the interlocutor's."""
+        return cls(
+            **{f.name: getattr(main, f.name) for f in fields(ClipEntry)}, interlocutor=interlocutor
+        )
 
     def load(self, sample_rate: int | None = SAMPLE_RATE, motion: bool = True) -> Clip:
         """The main agent's clip with :attr:`Clip.interlocutor` set.
@@ -73,7 +81,7 @@ class DyadicEntry:
         The interlocutor keeps its motion whenever it has one (it is an input); ``motion``
         applies to the main agent's.
         """
-        clip = self.main.load(sample_rate, motion)
+        clip = super().load(sample_rate, motion)
         clip.interlocutor = self.interlocutor.load(sample_rate, motion=True)
         return clip
 
@@ -179,5 +187,17 @@ class Genea2023Dataset:
                     break
                 parties.append(entry)
             else:
-                entries.append(DyadicEntry(*parties))
+                entries.append(DyadicEntry.of(*parties))
         return entries, problems
+
+
+def open_dataset(
+    root: str | PathLike[str], n_speakers: int | None = None
+) -> Genea2022Dataset | Genea2023Dataset:
+    """The dataset at ``root``: GENEA 2023's dyadic layout or GENEA 2022's.
+
+    GENEA 2023's when a split folder holds ``main-agent`` and ``interloctr``.
+    """
+    if Path(root).is_dir() and Genea2023Dataset.is_layout(root):
+        return Genea2023Dataset(root, n_speakers)
+    return Genea2022Dataset(root, n_speakers)

@@ -21,9 +21,9 @@ from the speech:
   the phrase loudness. In pauses ``g`` decays to the rest pose (arms down). A slow sway of a
   few degrees, with a phase per clip, is the part no model can predict.
 - **Dyadic recordings** (``write_synthetic_dyadic_corpus``, the GENEA 2023 layout): two such clips
-  of independent speech, the main agent's and its interlocutor's; the main agent also nods while
-  the interlocutor talks (:func:`listener_nods`), which only a model given the interlocutor's
-  speech can predict.
+  of independent speech, the main agent's and its interlocutor's; the main agent also moves along
+  with the interlocutor's gesture strokes and nods on them (:func:`synthesize_dyadic`), which only
+  a model given the interlocutor's speech can predict.
 """
 
 from __future__ import annotations
@@ -42,8 +42,8 @@ from cospeech.motion import Motion, genea_skeleton, write_bvh
 
 __all__ = [
     "SyntheticSpeaker",
-    "listener_nods",
     "synthesize_clip",
+    "synthesize_dyadic",
     "write_synthetic_corpus",
     "write_synthetic_dyadic_corpus",
 ]
@@ -102,6 +102,44 @@ def synthesize_clip(
 ) -> tuple[NDArray[np.float32], list[tuple[float, float, str]], Motion]:
     """One clip: ``(audio, transcript rows, motion)`` following the module's rule."""
     rng = np.random.default_rng(seed)
+    audio, rows, onsets = _speech(seconds, speaker, rng, sample_rate)
+    return audio, rows, _motion(audio, onsets, seconds, speaker, rng, sample_rate, fps)
+
+
+Synthesized = tuple[NDArray[np.float32], list[tuple[float, float, str]], Motion]
+
+
+def synthesize_dyadic(
+    seconds: float,
+    main: SyntheticSpeaker,
+    interlocutor: SyntheticSpeaker,
+    seed: int,
+    sample_rate: int = 44100,
+    fps: float = 30.0,
+) -> tuple[Synthesized, Synthesized]:
+    """One dyadic recording: the main agent's ``(audio, rows, motion)`` and the interlocutor's.
+
+    The interlocutor's clip is :func:`synthesize_clip` with ``seed + 1``. The main agent's has
+    the speech of :func:`synthesize_clip` with ``seed``, and its motion also moves along with the
+    interlocutor: the interlocutor's gesture strokes (its syllable onsets, scaled by loudness)
+    add 0.8 of themselves to the main agent's, and its head nods on them. Only a model given
+    the interlocutor's speech can predict that part.
+    """
+    rng = np.random.default_rng(seed + 1)
+    other_audio, other_rows, other_onsets = _speech(seconds, interlocutor, rng, sample_rate)
+    other_motion = _motion(other_audio, other_onsets, seconds, interlocutor, rng, sample_rate, fps)
+    frames = int(seconds * fps)
+    other_drive = _drive(other_audio, other_onsets, frames, sample_rate, fps)
+    rng = np.random.default_rng(seed)
+    audio, rows, onsets = _speech(seconds, main, rng, sample_rate)
+    motion = _motion(audio, onsets, seconds, main, rng, sample_rate, fps, other_drive)
+    return (audio, rows, motion), (other_audio, other_rows, other_motion)
+
+
+def _speech(
+    seconds: float, speaker: SyntheticSpeaker, rng: np.random.Generator, sample_rate: int
+) -> tuple[NDArray[np.float32], list[tuple[float, float, str]], list[float]]:
+    """Audio, transcript rows and syllable onsets (seconds)."""
     n = int(seconds * sample_rate)
     audio = np.zeros(n)
     rows: list[tuple[float, float, str]] = []
@@ -131,9 +169,7 @@ def synthesize_clip(
         elif rng.random() < 0.05:
             rows.append((round(t + 0.05, 3), round(t + 0.1, 3), ""))
         t += pause
-    audio = (0.5 * audio / max(np.abs(audio).max(), 1e-9)).astype(np.float32)
-    motion = _motion(audio, onsets, seconds, speaker, rng, sample_rate, fps)
-    return audio, rows, motion
+    return (0.5 * audio / max(np.abs(audio).max(), 1e-9)).astype(np.float32), rows, onsets
 
 
 def _token(rng: np.random.Generator) -> str:
@@ -173,6 +209,20 @@ def _add_laugh(
     audio[i0 : i0 + n] += 0.2 * rng.normal(size=n) * (np.sin(2 * np.pi * 5 * t) > 0.3)
 
 
+def _drive(
+    audio: NDArray[np.float32], onsets: list[float], frames: int, rate: int, fps: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``(loudness, onset impulses, gesture signal g)`` per frame, each ``(frames,)``."""
+    loud = _loudness(audio, frames, rate, fps)
+    impulses = np.zeros(frames)
+    for onset in onsets:
+        k = int(onset * fps)
+        if k < frames:
+            impulses[k] += loud[min(k + 3, frames - 1)]
+    g = np.clip(np.convolve(impulses, _stroke(fps))[:frames], 0, 1.5)
+    return loud, impulses, g
+
+
 def _motion(
     audio: NDArray[np.float32],
     onsets: list[float],
@@ -181,17 +231,13 @@ def _motion(
     rng: np.random.Generator,
     rate: int,
     fps: float,
+    other: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None,
 ) -> Motion:
     sk = genea_skeleton()
     frames = int(seconds * fps)
-    loud = _loudness(audio, frames, rate, fps)
-    impulses = np.zeros(frames)
-    for onset in onsets:
-        k = int(onset * fps)
-        if k < frames:
-            impulses[k] += loud[min(k + 3, frames - 1)]
-    g = np.convolve(impulses, _stroke(fps))[:frames]
-    g = np.clip(g, 0, 1.5)
+    loud, impulses, g = _drive(audio, onsets, frames, rate, fps)
+    if other is not None:  # moving along with the interlocutor's strokes
+        g = g + 0.8 * other[2]
     phrase = np.convolve(loud, np.ones(int(fps)) / fps, mode="same")
     sway = np.sin(2 * np.pi * 0.13 * np.arange(frames) / fps + rng.uniform(0, 2 * np.pi))
     channels = np.broadcast_to(sk.rest_channels(), (frames, sk.n_channels)).copy()
@@ -207,6 +253,8 @@ def _motion(
         rotate(f"b_{side}_forearm", "Y", sign * (15 + 1.2 * a * weight * g))
         rotate(f"b_{side}_wrist", "X", 0.6 * a * weight * np.gradient(g) * fps / 10)
     rotate("b_head", "X", 0.25 * a * np.convolve(impulses, _stroke(fps) ** 3)[:frames])
+    if other is not None:  # nods on the interlocutor's stresses
+        rotate("b_head", "X", 0.4 * a * np.convolve(other[1], _stroke(fps) ** 3)[:frames])
     rotate("b_spine2", "X", 6 * phrase)
     rotate("b_spine1", "Z", 2.5 * sway)
     root = sk.position_columns(sk.index("body_world"))
@@ -231,22 +279,6 @@ def _loudness(
     )
     loud: NDArray[np.float64] = np.clip(rms[:frames] / max(rms.max(), 1e-9), 0, 1)
     return loud
-
-
-def listener_nods(
-    interlocutor_audio: NDArray[np.float32], frames: int, rate: int = 44100, fps: float = 30.0
-) -> NDArray[np.float64]:
-    """``(frames,)`` head pitch, degrees, of a listener nodding along to the other's speech.
-
-    The interlocutor's loudness, smoothed over 0.5 s, drives nods at 2 Hz: what the main agent
-    of the synthetic dyadic corpus does while its interlocutor talks, which only a model that
-    hears the interlocutor can predict.
-    """
-    loud = _loudness(interlocutor_audio, frames, rate, fps)
-    talking = np.convolve(loud, np.ones(int(fps / 2)) / int(fps / 2), mode="same")
-    t = np.arange(frames) / fps
-    nods: NDArray[np.float64] = 18.0 * talking * (0.5 + 0.5 * np.sin(2 * np.pi * 2.0 * t))
-    return nods
 
 
 def _write_wav(path: Path, audio: NDArray[np.float32], rate: int) -> None:
@@ -310,9 +342,8 @@ def write_synthetic_dyadic_corpus(
 ) -> Path:
     """Writes a corpus in the GENEA 2023 dyadic layout and returns ``root``.
 
-    Each recording is two synthetic clips (the module's rule, independent speech): the
-    interlocutor's as it is, and the main agent's with :func:`listener_nods` added to its head,
-    driven by the interlocutor's speech. ``<split>/main-agent/`` and ``<split>/interloctr/``
+    Each recording is :func:`synthesize_dyadic`: independent speech, the main agent moving along
+    with the interlocutor's strokes. ``<split>/main-agent/`` and ``<split>/interloctr/``
     hold ``wav``, ``tsv`` and ``bvh`` (no main-agent ``bvh`` in ``tst``), and
     ``<split>/<split>_metadata.csv`` the 2023 header and rows. Arguments as
     :func:`write_synthetic_corpus`; the main agent of recording ``k`` is speaker ``k mod n``, its
@@ -328,12 +359,9 @@ def write_synthetic_dyadic_corpus(
             name = f"{split}_dyadic_{k:03d}"
             main, other = number % n_speakers, (number + 1) % n_speakers
             base = seed * 100003 + 2 * number
-            other_audio, other_rows, other_motion = synthesize_clip(
-                seconds, speakers[other], base + 1, sample_rate
+            (audio, rows, motion), (other_audio, other_rows, other_motion) = synthesize_dyadic(
+                seconds, speakers[main], speakers[other], base, sample_rate
             )
-            audio, rows, motion = synthesize_clip(seconds, speakers[main], base, sample_rate)
-            nods = listener_nods(other_audio, motion.n_frames, sample_rate)
-            _rotate(motion, "b_head", "X", nods)
             main_motion = None if split == "tst" else motion
             _write_clip(root / split / MAIN, name, audio, rows, main_motion, sample_rate)
             _write_clip(

@@ -1,12 +1,14 @@
 """Features: speech (log-mel, MFCC, prosody), transcript (word vectors, flags), speaker.
 
-Registered extractors: ``log_mel``, ``mfcc``, ``prosody``, ``transcript``, ``speaker``, and the
-batched torch versions ``log_mel_torch``, ``mfcc_torch``. Add one by
+Registered extractors: ``log_mel``, ``mfcc``, ``prosody``, ``transcript``, ``speaker``, the
+batched torch versions ``log_mel_torch``, ``mfcc_torch``, and for dyadic recordings
+``interlocutor`` (any extractor over the other party's clip) and ``interlocutor_motion``. Add one by
 subclassing :class:`FeatureExtractor` and decorating it with ``@FEATURES.register(name)``.
 """
 
 from cospeech.features.audio import LogMelExtractor, MFCCExtractor
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
+from cospeech.features.interlocutor import InterlocutorFeatures, InterlocutorMotion
 from cospeech.features.pipeline import FeatureMatrix, FeaturePipeline, FeatureStats
 from cospeech.features.prosody import ProsodyExtractor
 from cospeech.features.speaker import SpeakerExtractor
@@ -21,6 +23,8 @@ __all__ = [
     "FeatureMatrix",
     "FeaturePipeline",
     "FeatureStats",
+    "InterlocutorFeatures",
+    "InterlocutorMotion",
     "LogMelExtractor",
     "MFCCExtractor",
     "ProsodyExtractor",

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,8 +31,9 @@ class FeatureExtractor(ABC):
     for one-hot and flag columns).
     """
 
-    group: ClassVar[str]
-    normalize: ClassVar[bool] = True
+    # Usually class attributes; a wrapper (``interlocutor``) sets them per instance.
+    group: str
+    normalize: bool = True
 
     @property
     @abstractmethod

@@ -16,7 +16,7 @@ from cospeech.data.clip import Clip
 from cospeech.errors import ConfigError
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
 
-__all__ = ["FeatureMatrix", "FeaturePipeline", "FeatureStats"]
+__all__ = ["FeatureMatrix", "FeaturePipeline", "FeatureStats", "build_extractor"]
 
 
 @dataclass
@@ -61,6 +61,21 @@ class FeatureStats:
         )
 
 
+def build_extractor(spec: Any, field: str, **overrides: Any) -> FeatureExtractor:
+    """The extractor of a ``{class_path, init_args}`` spec, given the ``overrides`` it takes.
+
+    Args:
+        spec: The spec (or a registered name).
+        field: Where it sits in the recipe, for messages.
+        overrides: Arguments added to ``init_args`` when the class takes them and they are not
+            None (e.g. ``word_vectors=path``).
+    """
+    class_path, _ = class_spec(spec, field)
+    accepted = inspect.signature(FEATURES.get(class_path)).parameters
+    extra = {key: v for key, v in overrides.items() if key in accepted and v is not None}
+    return instantiate(spec, FEATURES, field=field, **extra)
+
+
 class FeaturePipeline:
     """Runs extractors in order and concatenates their columns.
 
@@ -101,14 +116,10 @@ class FeaturePipeline:
         config = to_container(config)
         if not isinstance(config, dict) or not isinstance(config.get("extractors"), list):
             raise ConfigError("features: expected a mapping with an 'extractors' list")
-        extractors = []
-        for k, spec in enumerate(config["extractors"]):
-            class_path, _ = class_spec(spec, f"features.extractors[{k}]")
-            accepted = inspect.signature(FEATURES.get(class_path)).parameters
-            extra = {key: v for key, v in overrides.items() if key in accepted and v is not None}
-            extractors.append(
-                instantiate(spec, FEATURES, field=f"features.extractors[{k}]", **extra)
-            )
+        extractors = [
+            build_extractor(spec, f"features.extractors[{k}]", **overrides)
+            for k, spec in enumerate(config["extractors"])
+        ]
         zero = config.get("zero") or []
         if not isinstance(zero, list) or not all(isinstance(g, str) for g in zero):
             raise ConfigError(f"features.zero: expected a list of group names, got {zero!r}")

@@ -1,0 +1,65 @@
+# The tiny recipe with the interlocutor's features (genea2023_dyadic's 932 input channels), for
+# the synthetic dyadic corpus (`cospeech synthetic --dyadic`) and tests.
+seed_everything: 0
+trainer:
+  max_steps: 600
+  gradient_clip_val: 1.0
+  log_every_n_steps: 10
+  check_val_every_n_epoch: 5
+  callbacks:
+    - class_path: lightning.pytorch.callbacks.ModelCheckpoint
+      init_args: {save_last: true}
+model:
+  network:
+    in_dim: 932
+    out_dim: 78
+    encoder_dim: 64
+    prenet_dim: 32
+    attention_rnn_dim: 128
+    decoder_rnn_dim: 128
+    postnet_channels: 64
+    attention:
+      class_path: locality_constrained
+      init_args: {attention_dim: 32, n_filters: 8, kernel_size: 31, window: 30}
+  loss:                             # eqs. 6-8 of the paper: MSE + velocity MSE, decoder and postnet
+    pose: {class_path: pose_mse, init_args: {channels: [null, -3]}}
+    velocity: {class_path: velocity, init_args: {channels: [null, -3]}}
+    root_pose: {class_path: pose_mse, init_args: {weight: 0.01, channels: [-3, null]}}
+    root_velocity: {class_path: velocity, init_args: {weight: 0.01, channels: [-3, null]}}
+  root_channels: 3
+  lr: 3.0e-3
+  weight_decay: 1.0e-6
+  normalize_motion: true            # small models learn much faster on z-scored motion
+  # Scheduled sampling at 0: the decoder trains on its own previous outputs, so free-running
+  # generation beats the mean pose within the demo's CPU budget (the preset feeds targets: 1.0).
+  teacher_forcing: 0.0
+data:
+  root: null
+  word_vectors: null
+  representation: &representation
+    class_path: expmap
+    init_args:
+      joints: [b_l_foot, b_l_leg, b_l_upleg, b_r_foot, b_r_leg, b_r_upleg,
+               b_l_wrist, b_l_wrist_twist, b_l_forearm, b_l_arm_twist, b_l_arm, b_l_shoulder,
+               b_r_wrist, b_r_wrist_twist, b_r_forearm, b_r_arm_twist, b_r_arm, b_r_shoulder,
+               b_head, b_neck0, b_spine3, b_spine2, b_spine1, b_spine0, b_root]
+      root: body_world
+  features:
+    extractors:
+      - &log_mel {class_path: log_mel, init_args: {n_mels: 64, n_fft: 4096}}
+      - &mfcc {class_path: mfcc, init_args: {n_mfcc: 40, n_mels: 64, n_fft: 4096}}
+      - &prosody {class_path: prosody}
+      - &transcript {class_path: transcript, init_args: {dim: 300}}
+      - &speaker {class_path: speaker, init_args: {n_speakers: 17}}
+      - {class_path: interlocutor, init_args: {extractor: *log_mel}}
+      - {class_path: interlocutor, init_args: {extractor: *mfcc}}
+      - {class_path: interlocutor, init_args: {extractor: *prosody}}
+      - {class_path: interlocutor, init_args: {extractor: *transcript}}
+      - {class_path: interlocutor, init_args: {extractor: *speaker}}
+      - {class_path: interlocutor_motion, init_args: {representation: *representation}}
+    zero: []
+  batch_size: 8
+  crop_frames: 60
+  train_splits: [trn]               # val stays held out, to compare with the mean pose
+  val_splits: [val]
+  test_splits: [tst]
