@@ -100,16 +100,21 @@ SIZES = dict(
 )  # fmt: skip
 
 
-@pytest.mark.parametrize("teacher_forcing", [1.0, 0.6])
-def test_model_loss_and_gradients_equal_autograds(teacher_forcing):
-    """Padded batch, dropout on, scheduled sampling: the same loss and every gradient."""
+def paired_models() -> tuple[Tacotron2Gesture, Tacotron2Gesture, tuple[Tensor, Tensor, Tensor]]:
+    """cospeech's model, the same weights under plain autograd, and a padded batch."""
     torch.manual_seed(0)
     attention = dict(class_path="locality_constrained", init_args=dict(window=4))
     ours = Tacotron2Gesture(**SIZES, attention=attention).train()
     reference = _AutogradTacotron2(**SIZES, attention=_IndexSelectRows(32, 16, window=4)).train()
     reference.load_state_dict(ours.state_dict())
-    inputs, targets = torch.randn(3, 30, 10), torch.randn(3, 30, 6)
-    lengths = torch.tensor([30, 22, 9])
+    batch = torch.randn(3, 30, 10), torch.tensor([30, 22, 9]), torch.randn(3, 30, 6)
+    return ours, reference, batch
+
+
+@pytest.mark.parametrize("teacher_forcing", [1.0, 0.6])
+def test_model_loss_and_gradients_equal_autograds(teacher_forcing):
+    """Padded batch, dropout on, scheduled sampling: the same loss and every gradient."""
+    ours, reference, (inputs, lengths, targets) = paired_models()
 
     def loss_and_grads(model: Tacotron2Gesture) -> tuple[Tensor, dict[str, Tensor]]:
         torch.manual_seed(5)  # the same dropout masks and scheduled-sampling draws
@@ -129,13 +134,7 @@ def test_model_loss_and_gradients_equal_autograds(teacher_forcing):
 
 
 def test_under_bfloat16_autocast_the_gradients_are_as_close_to_fp32_as_autograds():
-    torch.manual_seed(0)
-    attention = dict(class_path="locality_constrained", init_args=dict(window=4))
-    ours = Tacotron2Gesture(**SIZES, attention=attention).train()
-    reference = _AutogradTacotron2(**SIZES, attention=_IndexSelectRows(32, 16, window=4)).train()
-    reference.load_state_dict(ours.state_dict())
-    inputs, targets = torch.randn(3, 30, 10), torch.randn(3, 30, 6)
-    lengths = torch.tensor([30, 22, 9])
+    ours, reference, (inputs, lengths, targets) = paired_models()
 
     def gradient(model: Tacotron2Gesture, bf16: bool) -> Tensor:
         torch.manual_seed(5)
