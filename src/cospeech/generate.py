@@ -37,7 +37,7 @@ from cospeech.bundle import (
 )
 from cospeech.data.clip import SAMPLE_RATE, Clip
 from cospeech.data.datamodule import collate_clips
-from cospeech.data.genea2023 import open_dataset
+from cospeech.data.genea2023 import DyadicEntry, open_dataset
 from cospeech.errors import CheckpointError, CospeechError, GenerationError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.models import Tacotron2Gesture
@@ -91,9 +91,9 @@ def dataset_inputs(root: Path_, split: str) -> tuple[list[GenerationInput], list
     entries, problems = open_dataset(root).entries(split)
     items = []
     for e in entries:
-        other = getattr(e, "interlocutor", None)
         interlocutor = None
-        if other is not None:
+        if isinstance(e, DyadicEntry):
+            other = e.interlocutor
             interlocutor = GenerationInput(other.wav, other.tsv, other.speaker, bvh=other.bvh)
         items.append(GenerationInput(e.wav, e.tsv, e.speaker, e.name, interlocutor))
     return items, problems
@@ -287,22 +287,19 @@ class Generator:
 
         An input's speaker, when it names one, replaces the speaker of a clip given loaded.
         """
-        if isinstance(item.wav, Clip):
-            clip = item.wav
-            if item.speaker is not None:
-                clip = dataclasses.replace(clip, speaker=item.speaker)
-        else:
-            clip = Clip.from_files(item.wav, item.tsv, item.speaker, sample_rate=self.sample_rate)
+        clip = self._party(item, motion=False)
         if item.interlocutor is not None:
-            other = item.interlocutor
-            if isinstance(other.wav, Clip):
-                loaded = other.wav
-            else:
-                loaded = Clip.from_files(
-                    other.wav, other.tsv, other.speaker, other.bvh, self.sample_rate
-                )
-            clip = dataclasses.replace(clip, interlocutor=loaded)
+            clip = dataclasses.replace(clip, interlocutor=self._party(item.interlocutor, True))
         return clip
+
+    def _party(self, item: GenerationInput, motion: bool) -> Clip:
+        """One party's clip: given loaded (its speaker replaced when named) or read."""
+        if isinstance(item.wav, Clip):
+            if item.speaker is None:
+                return item.wav
+            return dataclasses.replace(item.wav, speaker=item.speaker)
+        bvh = item.bvh if motion else None
+        return Clip.from_files(item.wav, item.tsv, item.speaker, bvh, self.sample_rate)
 
     def features(self, clip: Clip) -> NDArray[np.float32]:
         """``(frames, D)`` normalised input features of a clip."""

@@ -59,16 +59,9 @@ def read_metadata(
             whole number from 1 (to ``n_speakers`` when given), a name listed twice.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MetadataError(f"cannot read metadata: {exc}", path) from exc
     rows: list[tuple[str, bool, int]] = []
     seen: dict[str, int] = {}
-    for number, fields in enumerate(csv.reader(text.splitlines()), start=1):
-        if not fields or not "".join(fields).strip():
-            continue
-        fields = [f.strip() for f in fields]
+    for number, fields in metadata_lines(path):
         if len(fields) != 3:
             raise MetadataError(
                 f"expected 3 fields (name,finger_incl|no_finger,speaker_id), got {len(fields)}",
@@ -80,11 +73,33 @@ def read_metadata(
             continue  # a header line
         sid = parse_speaker(speaker, n_speakers, path, number)
         has_fingers = parse_fingers(fingers, path, number)
-        if name in seen:
-            raise MetadataError(f"clip {name!r} already listed on line {seen[name]}", path, number)
-        seen[name] = number
+        check_unique(name, seen, path, number)
         rows.append((name, has_fingers, sid))
     return rows
+
+
+def metadata_lines(path: Path) -> list[tuple[int, list[str]]]:
+    """A metadata CSV's non-blank lines as ``(line number, stripped fields)``.
+
+    Raises:
+        MetadataError: If the file cannot be read as text.
+    """
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MetadataError(f"cannot read metadata: {exc}", path) from exc
+    return [
+        (number, [f.strip() for f in fields])
+        for number, fields in enumerate(csv.reader(text.splitlines()), start=1)
+        if "".join(fields).strip()
+    ]
+
+
+def check_unique(name: str, seen: dict[str, int], path: Path, line: int) -> None:
+    """Records ``name``'s line in ``seen``; a name seen before is a MetadataError."""
+    if name in seen:
+        raise MetadataError(f"clip {name!r} already listed on line {seen[name]}", path, line)
+    seen[name] = line
 
 
 def parse_speaker(value: str, n_speakers: int | None, path: Path, line: int) -> int:

@@ -10,8 +10,8 @@ is there, as a dyadic model conditions on it.
 
 from __future__ import annotations
 
-import csv
-from dataclasses import dataclass, fields
+import dataclasses
+from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
 
@@ -19,7 +19,9 @@ from cospeech.data.clip import SAMPLE_RATE, Clip
 from cospeech.data.genea2022 import (
     ClipEntry,
     Genea2022Dataset,
+    check_unique,
     find_clip,
+    metadata_lines,
     metadata_path,
     parse_fingers,
     parse_speaker,
@@ -72,7 +74,8 @@ class DyadicEntry(ClipEntry):
     def of(cls, main: ClipEntry, interlocutor: ClipEntry) -> DyadicEntry:
         """The main agent's entry extended with the interlocutor's."""
         return cls(
-            **{f.name: getattr(main, f.name) for f in fields(ClipEntry)}, interlocutor=interlocutor
+            **{f.name: getattr(main, f.name) for f in dataclasses.fields(ClipEntry)},
+            interlocutor=interlocutor,
         )
 
     def load(self, sample_rate: int | None = SAMPLE_RATE, motion: bool = True) -> Clip:
@@ -98,19 +101,14 @@ def read_dyadic_metadata(
             ``n_speakers`` when given), a name listed twice.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MetadataError(f"cannot read metadata: {exc}", path) from exc
-    lines = [(n, f) for n, f in enumerate(csv.reader(text.splitlines()), 1) if "".join(f).strip()]
-    if not lines or tuple(f.strip() for f in lines[0][1]) != HEADER:
+    lines = metadata_lines(path)
+    if not lines or tuple(lines[0][1]) != HEADER:
         got = ",".join(lines[0][1]) if lines else "an empty file"
         line = lines[0][0] if lines else None
         raise MetadataError(f"expected the header {','.join(HEADER)!r}, got {got!r}", path, line)
     rows: list[DyadicRow] = []
     seen: dict[str, int] = {}
-    for number, raw in lines[1:]:
-        fields = [f.strip() for f in raw]
+    for number, fields in lines[1:]:
         if len(fields) != len(HEADER):
             raise MetadataError(
                 f"expected {len(HEADER)} fields ({','.join(HEADER)}), got {len(fields)}",
@@ -125,9 +123,7 @@ def read_dyadic_metadata(
             parse_speaker(fields[3], n_speakers, path, number),
             parse_fingers(fields[4], path, number),
         )
-        if name in seen:
-            raise MetadataError(f"clip {name!r} already listed on line {seen[name]}", path, number)
-        seen[name] = number
+        check_unique(name, seen, path, number)
         rows.append(row)
     return rows
 

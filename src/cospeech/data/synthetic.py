@@ -29,6 +29,7 @@ from the speech:
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -307,29 +308,17 @@ def write_synthetic_corpus(
         seed: Equal seeds give equal corpora.
         sample_rate: Audio rate (44.1 kHz as GENEA 2022).
     """
-    root = Path(root)
-    clips = clips or {"trn": 6, "val": 2, "tst": 1}
     speakers = [SyntheticSpeaker.make(i, n_speakers) for i in range(n_speakers)]
-    number = 0
-    for split, count in clips.items():
-        folders = ["wav", "tsv"] + ([] if split == "tst" else ["bvh"])
-        for folder in folders:
-            (root / split / folder).mkdir(parents=True, exist_ok=True)
-        metadata = []
-        for k in range(count):
-            name = f"{split}_synthetic_{k:03d}"
-            speaker = number % n_speakers
-            audio, rows, motion = synthesize_clip(
-                seconds, speakers[speaker], seed * 100003 + number, sample_rate
-            )
-            main_motion = motion if split != "tst" else None
-            _write_clip(root / split, name, audio, rows, main_motion, sample_rate)
-            metadata.append([name, "no_finger", speaker + 1])
-            number += 1
-        with open(root / split / f"{split}_metadata.csv", "w", newline="") as f:
-            csv.writer(f).writerows(metadata)
-    _write_vectors(root / "vectors.vec", seed)
-    return root
+
+    def write(folder: Path, name: str, number: int, motion: bool) -> list[object]:
+        speaker = number % n_speakers
+        audio, rows, clip_motion = synthesize_clip(
+            seconds, speakers[speaker], seed * 100003 + number, sample_rate
+        )
+        _write_clip(folder, name, audio, rows, clip_motion if motion else None, sample_rate)
+        return [name, "no_finger", speaker + 1]
+
+    return _write_splits(Path(root), clips, seed, "synthetic", None, write)
 
 
 def write_synthetic_dyadic_corpus(
@@ -349,33 +338,44 @@ def write_synthetic_dyadic_corpus(
     :func:`write_synthetic_corpus`; the main agent of recording ``k`` is speaker ``k mod n``, its
     interlocutor the next one.
     """
-    root = Path(root)
-    clips = clips or {"trn": 6, "val": 2, "tst": 1}
     speakers = [SyntheticSpeaker.make(i, n_speakers) for i in range(n_speakers)]
+
+    def write(folder: Path, name: str, number: int, motion: bool) -> list[object]:
+        main, other = number % n_speakers, (number + 1) % n_speakers
+        (audio, rows, main_motion), (other_audio, other_rows, other_motion) = synthesize_dyadic(
+            seconds, speakers[main], speakers[other], seed * 100003 + 2 * number, sample_rate
+        )
+        _write_clip(folder / MAIN, name, audio, rows, main_motion if motion else None, sample_rate)
+        _write_clip(folder / INTERLOCUTOR, name, other_audio, other_rows, other_motion, sample_rate)
+        return [name, main + 1, "no_finger", other + 1, "no_finger"]
+
+    return _write_splits(Path(root), clips, seed, "dyadic", list(HEADER), write)
+
+
+def _write_splits(
+    root: Path,
+    clips: dict[str, int] | None,
+    seed: int,
+    kind: str,
+    header: list[object] | None,
+    write: Callable[[Path, str, int, bool], list[object]],
+) -> Path:
+    """Writes every split's recordings, metadata files and the word vectors; returns ``root``.
+
+    ``write(split folder, name, number, with motion)`` writes one recording and returns its
+    metadata row.
+    """
+    clips = clips or {"trn": 6, "val": 2, "tst": 1}
     number = 0
     for split, count in clips.items():
-        rows_out: list[list[object]] = [list(HEADER)]
+        (root / split).mkdir(parents=True, exist_ok=True)
+        metadata = [header] if header else []
         for k in range(count):
-            name = f"{split}_dyadic_{k:03d}"
-            main, other = number % n_speakers, (number + 1) % n_speakers
-            base = seed * 100003 + 2 * number
-            (audio, rows, motion), (other_audio, other_rows, other_motion) = synthesize_dyadic(
-                seconds, speakers[main], speakers[other], base, sample_rate
-            )
-            main_motion = None if split == "tst" else motion
-            _write_clip(root / split / MAIN, name, audio, rows, main_motion, sample_rate)
-            _write_clip(
-                root / split / INTERLOCUTOR,
-                name,
-                other_audio,
-                other_rows,
-                other_motion,
-                sample_rate,
-            )
-            rows_out.append([name, main + 1, "no_finger", other + 1, "no_finger"])
+            # The test split has no main-agent motion, as in the GENEA releases.
+            metadata.append(write(root / split, f"{split}_{kind}_{k:03d}", number, split != "tst"))
             number += 1
         with open(root / split / f"{split}_metadata.csv", "w", newline="") as f:
-            csv.writer(f).writerows(rows_out)
+            csv.writer(f).writerows(metadata)
     _write_vectors(root / "vectors.vec", seed)
     return root
 

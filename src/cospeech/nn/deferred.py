@@ -23,7 +23,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from cospeech.nn.fused import lstm_gates
+from cospeech.nn.fused import concatenated, lstm_gates
 
 __all__ = ["DeferredLSTMCell", "DeferredRows"]
 
@@ -112,12 +112,10 @@ class DeferredLSTMCell:
         dtype = cell.weight_hh.dtype
         if torch.is_autocast_enabled(device):
             dtype = torch.get_autocast_dtype(device)
-        with torch.no_grad():
-            weight = torch.cat([cell.weight_ih[:, projected:], cell.weight_hh], 1)  # (4H, K)
-            self._weight = weight.to(dtype)
-            self._weight_t = self._weight.t().contiguous()
-            bias = cell.bias_ih + cell.bias_hh if cell.bias else weight.new_zeros(len(weight))
-            self._bias = bias[:, None].to(dtype)
+        weight, bias = concatenated(cell, projected)  # (4H, K), (4H,)
+        self._weight = weight.to(dtype)
+        self._weight_t = self._weight.t().contiguous()
+        self._bias = bias[:, None].to(dtype)
         sink = _WeightGradientSink.apply(  # type: ignore[no-untyped-call]
             cell.weight_ih,
             cell.weight_hh,
@@ -214,6 +212,7 @@ class DeferredRows:
 
     def __init__(self, source: Tensor) -> None:
         self.source = source
+        self._detached = source.detach()
         self._accumulator: list[Tensor] = []
         self._token: Tensor | None = None
         if torch.is_grad_enabled() and source.requires_grad:
@@ -226,5 +225,5 @@ class DeferredRows:
         if self._token is None:
             return self.source.index_select(0, rows)
         return _RowsStep.apply(  # type: ignore[no-untyped-call]
-            self.source.detach(), self._token, rows, self._accumulator
+            self._detached, self._token, rows, self._accumulator
         )

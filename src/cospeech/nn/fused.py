@@ -17,7 +17,7 @@ from typing import Protocol
 import torch
 from torch import Tensor, nn
 
-__all__ = ["CellRun", "FusedLSTMCell", "lstm_gates"]
+__all__ = ["CellRun", "FusedLSTMCell", "concatenated", "lstm_gates"]
 
 
 class CellRun(Protocol):
@@ -42,6 +42,17 @@ def lstm_gates(gates: Tensor, c: Tensor) -> tuple[Tensor, Tensor]:
     i, f, g, o = gates.chunk(4, -1)
     c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
     return torch.sigmoid(o) * torch.tanh(c), c
+
+
+def concatenated(cell: nn.LSTMCell, first_input: int = 0) -> tuple[Tensor, Tensor]:
+    """``([W_ih | W_hh] (4H, K), b_ih + b_hh (4H,))`` of a cell, a copy without autograd.
+
+    ``first_input`` leaves out the input columns before it.
+    """
+    with torch.no_grad():
+        weight = torch.cat([cell.weight_ih[:, first_input:], cell.weight_hh], 1)
+        bias = cell.bias_ih + cell.bias_hh if cell.bias else weight.new_zeros(weight.shape[0])
+    return weight, bias
 
 
 @dataclass(frozen=True)
@@ -69,8 +80,7 @@ class FusedLSTMCell:
     @torch.no_grad()
     def of(cls, cell: nn.LSTMCell, batch_size: int = 1) -> FusedLSTMCell:
         """Fuses ``cell``'s current parameters (a copy: rebuild after training steps)."""
-        weight = torch.cat([cell.weight_ih, cell.weight_hh], 1)  # (4H, K)
-        bias = cell.bias_ih + cell.bias_hh if cell.bias else weight.new_zeros(weight.shape[0])
+        weight, bias = concatenated(cell)
         if batch_size > 1:
             return cls(weight.contiguous(), bias[:, None].contiguous(), rows=True)
         return cls(weight.t().contiguous(), bias)

@@ -343,11 +343,10 @@ class Decoder(nn.Module):
         processed = self.attention.process_memory(memory)
         state = self.init_state(memory, lengths)
         go = memory.new_zeros(batch, self.out_dim)
-        cells: tuple[CellRun, CellRun] | None
-        if torch.is_grad_enabled():
-            cells = self.training_cells(steps, batch)
-        else:
-            cells = self.inference_cells(batch)
+        training = torch.is_grad_enabled()  # autograd on: the training cells, no buffer
+        cells: tuple[CellRun, CellRun] | None = (
+            self.training_cells(steps, batch) if training else self.inference_cells(batch)
+        )
         project = (lambda frame: frame) if cells is None else cells[0].project
         if targets is not None:
             # Frames fed to steps 0..T-1: the go frame, then the targets shifted by one; their
@@ -362,7 +361,7 @@ class Decoder(nn.Module):
         # Without autograd, frames go into one preallocated tensor: thousands of small
         # long-lived tensors between the steps' large temporaries fragment the allocator's heap
         # (gigabytes over a 10-minute clip).
-        buffer = None if torch.is_grad_enabled() else memory.new_empty(batch, steps, self.out_dim)
+        buffer = None if training else memory.new_empty(batch, steps, self.out_dim)
         previous = go
         # Which steps are fed the target, drawn once: no host sync inside the loop.
         feed = [targets is not None] * steps
