@@ -17,7 +17,7 @@ from torch import Tensor
 from cospeech.models import Tacotron2Gesture
 from cospeech.nn.attention import AttentionState, ContentAttention, LocalityConstrainedAttention
 from cospeech.nn.deferred import DeferredLSTMCell
-from cospeech.nn.fused import FusedLSTMCell
+from cospeech.nn.fused import CellRun
 from cospeech.nn.tacotron2 import Decoder
 
 
@@ -50,7 +50,7 @@ class SeedMaskedAttention(LocalityConstrainedAttention):
 class SeedDecoder(Decoder):
     """Runs ``nn.LSTMCell`` as it is (two products per cell and step), as the seed does."""
 
-    def inference_cells(self, batch_size: int = 1) -> tuple[FusedLSTMCell, FusedLSTMCell] | None:
+    def inference_cells(self, batch_size: int = 1) -> tuple[CellRun, CellRun] | None:
         return None
 
     def training_cells(

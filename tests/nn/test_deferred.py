@@ -82,7 +82,7 @@ class _IndexSelectRows(LocalityConstrainedAttention):
     def process_memory(self, memory: Tensor):  # type: ignore[override]
         both = torch.cat([self.memory(memory), memory], -1)
         flat = both.reshape(-1, both.shape[-1])
-        return lambda rows: flat.index_select(0, rows)
+        return self.windowed(lambda rows: flat.index_select(0, rows))
 
 
 class _CellModules(Decoder):

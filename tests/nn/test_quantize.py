@@ -5,7 +5,8 @@ import torch
 from torch import nn
 
 from cospeech.models import Tacotron2Gesture
-from cospeech.nn.quantize import quantize
+from cospeech.nn.fused import fused_run
+from cospeech.nn.quantize import Int8LSTMCell, quantize
 
 
 def test_int8_model_is_close_to_fp32_and_leaves_the_original_alone():
@@ -19,12 +20,30 @@ def test_int8_model_is_close_to_fp32_and_leaves_the_original_alone():
     assert type(int8.decoder.attention_rnn) is not nn.LSTMCell
     assert type(int8.decoder.projection) is not nn.Linear
     assert type(int8.encoder.prenet.layers[0]) is nn.Linear  # the encoder stays float
-    assert int8.decoder.inference_cells() is None  # quantized cells run as modules
+    assert type(int8.decoder.attention.query) is nn.Linear  # the attention stays float
+    assert int8.decoder.inference_cells() is not None  # int8 cells run fused
     inputs, lengths = torch.randn(2, 30, 12), torch.tensor([30, 21])
     fp32, q = model.generate(inputs, lengths), int8.generate(inputs, lengths)
     scale = fp32.postnet.abs().max()
     assert 0 < (q.postnet - fp32.postnet).abs().max() < 0.05 * scale
     assert not q.postnet[1, 21:].any()
+
+
+@pytest.mark.parametrize("batch", [1, 4])
+def test_int8_cell_is_close_to_the_float_cell_and_runs_the_same_fused(batch):
+    torch.manual_seed(0)
+    cell = nn.LSTMCell(48, 32)
+    x, h, c = torch.randn(batch, 48), torch.randn(batch, 32), torch.randn(batch, 32)
+    int8 = Int8LSTMCell(cell)
+    with torch.no_grad():
+        expected = cell(x, (h, c))
+        got = int8(x, (h, c))
+        fused = fused_run(int8, batch)((x[:, :20], x[:, 20:]), (h, c))
+    for a, b, f in zip(got, expected, fused, strict=True):
+        assert 0 < float((a - b).abs().max()) < 0.02  # quantisation error, not a wrong gate
+        torch.testing.assert_close(f, a, atol=1e-6, rtol=0)
+    zero = torch.zeros(batch, 32)
+    torch.testing.assert_close(int8(x)[0], int8(x, (zero, zero))[0])
 
 
 def test_unknown_mode_is_refused():

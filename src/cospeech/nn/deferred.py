@@ -24,6 +24,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.nn.fused import concatenated, lstm_gates
+from cospeech.nn.product import FixedProduct
 
 __all__ = ["DeferredLSTMCell", "DeferredRows"]
 
@@ -69,22 +70,22 @@ class _FixedWeightProduct(torch.autograd.Function):
     """``x W^T + b`` for a detached ``W``; the output's gradient flows to ``x`` and to ``sink``.
 
     ``sink`` (a zero slice of the weight-gradient sink) is not read: it only routes the gates'
-    gradient to :class:`_WeightGradientSink`. Both products run weights-first, the faster
-    layout for a few rows (2 cores, 16 x 2560 by 2560 x 4096: 2.3 ms forward and 2.0 ms backward,
-    against 3.3 and 2.8 ms for autograd's ``x W^T`` and ``g W``).
+    gradient to :class:`_WeightGradientSink`. Both products run weights-first, the faster MKL
+    layout for a few rows (2 cores, 16 x 2560 by 2560 x 4096: 2.3 ms forward and 2.0 ms
+    backward, against 3.3 and 2.8 ms for autograd's ``x W^T`` and ``g W``).
     """
 
     @staticmethod
     def forward(
-        ctx: Any, x: Tensor, sink: Tensor, weight: Tensor, weight_t: Tensor, bias: Tensor
+        ctx: Any, x: Tensor, sink: Tensor, product: FixedProduct, backward: FixedProduct
     ) -> Tensor:
-        ctx.weight_t = weight_t  # (K, 4H); a constant, not an autograd input
+        ctx.backward = backward  # x -> x W: constants, not autograd inputs
         # Row-major like nn.LSTMCell's: dropout masks downstream fill in memory order.
-        return torch.addmm(bias, weight, x.t().to(weight.dtype)).t().contiguous()
+        return product(x).contiguous()
 
     @staticmethod
     def backward(ctx: Any, grad: Tensor) -> tuple[Tensor | None, ...]:
-        return (ctx.weight_t @ grad.t()).t(), grad, None, None, None
+        return ctx.backward(grad), grad, None, None
 
 
 class DeferredLSTMCell:
@@ -113,9 +114,13 @@ class DeferredLSTMCell:
         if torch.is_autocast_enabled(device):
             dtype = torch.get_autocast_dtype(device)
         weight, bias = concatenated(cell, projected)  # (4H, K), (4H,)
-        self._weight = weight.to(dtype)
-        self._weight_t = self._weight.t().contiguous()
-        self._bias = bias[:, None].to(dtype)
+        weight = weight.to(dtype)
+        self._dtype = dtype
+        # Weights first, not oneDNN's packed layout: that one is faster alone (16 rows: 2.1 vs
+        # 2.9 ms, benchmarks/bench_product.py) but was no faster inside a training step
+        # (interleaved A/B at the preset's size), and packing copies the weights per pass.
+        self._product = FixedProduct.of(weight, bias.to(dtype), batch, "left")
+        self._backward = FixedProduct.of(weight.t(), None, batch, "left")
         sink = _WeightGradientSink.apply(  # type: ignore[no-untyped-call]
             cell.weight_ih,
             cell.weight_hh,
@@ -151,9 +156,9 @@ class DeferredLSTMCell:
         h, c = state
         rest = inputs[1:] if self.projected else inputs
         x = torch.cat([*rest, h], -1)
-        self._inputs.append(x.detach().to(self._weight.dtype))
+        self._inputs.append(x.detach().to(self._dtype))
         gates = _FixedWeightProduct.apply(  # type: ignore[no-untyped-call]
-            x, sink, self._weight, self._weight_t, self._bias
+            x, sink, self._product, self._backward
         )
         if self.projected:
             gates = gates + inputs[0]

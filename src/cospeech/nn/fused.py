@@ -12,12 +12,23 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import torch
 from torch import Tensor, nn
 
-__all__ = ["CellRun", "FusedLSTMCell", "concatenated", "lstm_gates"]
+from cospeech.nn.product import FixedProduct
+
+__all__ = [
+    "CellRun",
+    "Fusable",
+    "FusedLSTMCell",
+    "concatenated",
+    "fused_run",
+    "ifog",
+    "ifog_gates",
+    "lstm_gates",
+]
 
 
 class CellRun(Protocol):
@@ -44,6 +55,25 @@ def lstm_gates(gates: Tensor, c: Tensor) -> tuple[Tensor, Tensor]:
     return torch.sigmoid(o) * torch.tanh(c), c
 
 
+def ifog(rows: Tensor) -> Tensor:
+    """nn.LSTMCell's gate blocks ``[i, f, g, o]`` (along dim 0) reordered as ``[i, f, o, g]``.
+
+    With the three sigmoid gates side by side, one ``sigmoid`` and one ``tanh`` cover all four
+    (:func:`ifog_gates`): at batch one, each small operation costs about as much as its
+    arithmetic.
+    """
+    i, f, g, o = rows.chunk(4, 0)
+    return torch.cat([i, f, o, g], 0)
+
+
+def ifog_gates(gates: Tensor, c: Tensor) -> tuple[Tensor, Tensor]:
+    """``(h, c)`` from pre-activation ``gates`` ``(B, 4H)`` in :func:`ifog` order."""
+    hidden = c.shape[-1]
+    i, f, o = torch.sigmoid(gates[:, : 3 * hidden]).chunk(3, 1)
+    c = torch.addcmul(f * c, i, torch.tanh(gates[:, 3 * hidden :]))
+    return o * torch.tanh(c), c
+
+
 def concatenated(cell: nn.LSTMCell, first_input: int = 0) -> tuple[Tensor, Tensor]:
     """``([W_ih | W_hh] (4H, K), b_ih + b_hh (4H,))`` of a cell, a copy without autograd.
 
@@ -59,31 +89,22 @@ def concatenated(cell: nn.LSTMCell, first_input: int = 0) -> tuple[Tensor, Tenso
 class FusedLSTMCell:
     """The weights of an ``nn.LSTMCell`` laid out for one product per step (no autograd).
 
-    The layout depends on the batch size it is built for, as MKL's products are fastest that
-    way on the CPU (measured, 2 cores, 2560 x 4096): for one row, a matrix-vector product reading
-    ``[W_ih | W_hh]`` transposed (1.6 ms vs 2.2 ms untransposed); for several rows, the weights
-    as the left operand, ``gates^T = W x^T`` (4 rows: 2.7 ms vs 5.4 ms for ``x W^T``; 40 rows:
-    6.6 ms vs 9.7 ms). Any batch size works with either layout.
+    ``[W_ih | W_hh]`` with its gate rows in :func:`ifog` order, stored the way the batch size
+    it is built for multiplies fastest (:class:`~cospeech.nn.product.FixedProduct`: for one
+    row, a matrix-vector product reading the transposed weight, 1.6 ms vs 2.2 ms untransposed
+    at 2560 x 4096 on 2 cores; for several rows oneDNN's packed weight). Any batch size works.
 
     Args:
-        weight: ``[W_ih | W_hh]``: ``(input + hidden, 4 * hidden)`` when ``rows`` is False (one
-            row per call), else ``(4 * hidden, input + hidden)``.
-        bias: ``b_ih + b_hh``: ``(4 * hidden,)``, or ``(4 * hidden, 1)`` when ``rows``.
-        rows: Whether the product runs weights-first (several rows per call).
+        product: ``x -> x [W_ih | W_hh]^T + b_ih + b_hh``.
     """
 
-    weight: Tensor
-    bias: Tensor
-    rows: bool = False
+    product: FixedProduct
 
     @classmethod
-    @torch.no_grad()
     def of(cls, cell: nn.LSTMCell, batch_size: int = 1) -> FusedLSTMCell:
         """Fuses ``cell``'s current parameters (a copy: rebuild after training steps)."""
         weight, bias = concatenated(cell)
-        if batch_size > 1:
-            return cls(weight.contiguous(), bias[:, None].contiguous(), rows=True)
-        return cls(weight.t().contiguous(), bias)
+        return cls(FixedProduct.of(ifog(weight), ifog(bias), batch_size))
 
     def project(self, first: Tensor) -> Tensor:
         """The first input block as it is: the fused product takes the raw inputs."""
@@ -99,9 +120,23 @@ class FusedLSTMCell:
             state: ``(h, c)``, each ``(B, hidden_size)``.
         """
         h, c = state
-        x = torch.cat([*inputs, h], -1)
-        if self.rows:
-            gates = torch.addmm(self.bias, self.weight, x.t()).t()
-        else:
-            gates = torch.addmm(self.bias, x, self.weight)
-        return lstm_gates(gates, c)
+        return ifog_gates(self.product(torch.cat([*inputs, h], -1)), c)
+
+
+@runtime_checkable
+class Fusable(Protocol):
+    """A cell module that runs its own way at inference (e.g. an int8 cell)."""
+
+    def fused(self, batch_size: int) -> CellRun:
+        """Its run for a sequence of ``batch_size`` rows."""
+        ...
+
+
+def fused_run(cell: nn.Module, batch_size: int = 1) -> CellRun | None:
+    """How inference runs ``cell``: fused if it is a float ``nn.LSTMCell`` or :class:`Fusable`.
+
+    None for any other cell: the decoder then calls the module itself.
+    """
+    if type(cell) is nn.LSTMCell and cell.weight_hh.is_floating_point():
+        return FusedLSTMCell.of(cell, batch_size)
+    return cell.fused(batch_size) if isinstance(cell, Fusable) else None

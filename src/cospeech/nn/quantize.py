@@ -1,32 +1,111 @@
 """Int8 dynamic quantisation of a model for CPU generation.
 
 Generation at batch one is bound by reading the decoder cells' weights every step (71 MB in
-fp32 at the preset's size); int8 weights are a quarter of that. PyTorch's dynamic quantisation
-(``torch.ao.quantization.quantize_dynamic``: weights stored as int8 with one scale per tensor,
-activations quantised on the fly at each call) covers ``nn.Linear`` and ``nn.LSTMCell``, which
-hold almost all of the decoder's weights; the encoder's convolutions and
-BiLSTM, which run once per clip, stay in float. Outputs differ from fp32 by the quantisation
-error; ``benchmarks/bench_generate.py`` reports it.
+fp32 at the preset's size); int8 weights are a quarter of that. Each ``nn.LSTMCell`` becomes an
+:class:`Int8LSTMCell`: ``[W_ih | W_hh]`` in one int8 matrix with one scale per gate row, one
+dynamically quantised product per step (PyTorch's own int8 ``LSTMCell`` runs two, each with
+its own quantisation of the input, and one scale for the whole matrix). The decoder's other
+``nn.Linear`` layers (prenet, projection) go through ``torch.ao.quantization.quantize_dynamic``
+(weights int8, activations quantised on the fly). The encoder, which runs once per clip, and the
+attention, whose layers are small and whose location kernel is built from its float weights,
+stay in float. Outputs differ from fp32 by the quantisation error;
+``benchmarks/bench_generate.py`` reports it.
 """
 
 from __future__ import annotations
 
 import copy
 import warnings
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from typing import TypeVar
 
 import torch
-from torch import nn
+from torch import Tensor, nn
+from torch.ao.nn.quantized import dynamic as nnqd
 
-__all__ = ["QUANTIZATIONS", "quantize"]
+from cospeech.nn.fused import CellRun, concatenated, ifog, ifog_gates
+
+__all__ = ["QUANTIZATIONS", "Int8LSTMCell", "quantize"]
 
 QUANTIZATIONS = ("int8",)
 
 M = TypeVar("M", bound=nn.Module)
 
 
+@contextmanager
+def _quiet() -> Iterator[None]:
+    # torch's quantized tensors and torch.ao.quantization announce their move to torchao;
+    # the API still works.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        warnings.simplefilter("ignore", UserWarning)
+        yield
+
+
+class Int8LSTMCell(nn.Module):
+    """An ``nn.LSTMCell`` for inference with int8 weights: one quantised product per step.
+
+    Same call as ``nn.LSTMCell``; its own gate layout (:func:`~cospeech.nn.fused.ifog`).
+    As a :class:`~cospeech.nn.fused.Fusable` cell the decoder runs it without concatenating
+    its inputs twice.
+
+    Args:
+        cell: The float cell (its current weights are copied).
+    """
+
+    def __init__(self, cell: nn.LSTMCell) -> None:
+        super().__init__()
+        self.input_size = cell.input_size
+        self.hidden_size = cell.hidden_size
+        weight, bias = concatenated(cell)
+        weight, bias = ifog(weight).float(), ifog(bias).float()
+        # Symmetric, one scale per output row: the gates' rows differ in range.
+        scales = (weight.abs().amax(1) / 127).clamp(min=1e-12).double()
+        zeros = torch.zeros(len(scales), dtype=torch.long)
+        with _quiet():
+            qweight = torch.quantize_per_channel(weight, scales, zeros, 0, torch.qint8)
+            self.gates = nnqd.Linear(  # type: ignore[no-untyped-call]
+                weight.shape[1], weight.shape[0], dtype=torch.qint8
+            )
+            self.gates.set_weight_bias(qweight, bias)
+
+    def forward(
+        self, input: Tensor, hx: tuple[Tensor, Tensor] | None = None
+    ) -> tuple[Tensor, Tensor]:
+        """``(B, input_size)``, ``(h, c)`` -> ``(h, c)``, as ``nn.LSTMCell``."""
+        if hx is None:
+            zeros = input.new_zeros(input.shape[0], self.hidden_size)
+            hx = (zeros, zeros)
+        return self.step((input,), hx)
+
+    def step(self, inputs: Sequence[Tensor], state: tuple[Tensor, Tensor]) -> tuple[Tensor, Tensor]:
+        """One step on the concatenated ``inputs`` (the :class:`CellRun` call)."""
+        h, c = state
+        return ifog_gates(self.gates(torch.cat([*inputs, h], -1)), c)
+
+    def fused(self, batch_size: int) -> CellRun:
+        """Itself, run step by step (any batch size)."""
+        return _Int8Run(self)
+
+
+class _Int8Run:
+    """:class:`Int8LSTMCell` as a :class:`~cospeech.nn.fused.CellRun`."""
+
+    def __init__(self, cell: Int8LSTMCell) -> None:
+        self.cell = cell
+
+    def project(self, first: Tensor) -> Tensor:
+        return first
+
+    def __call__(
+        self, inputs: Sequence[Tensor], state: tuple[Tensor, Tensor]
+    ) -> tuple[Tensor, Tensor]:
+        return self.cell.step(inputs, state)
+
+
 def quantize(model: M, mode: str = "int8") -> M:
-    """A copy of ``model`` for CPU inference with int8 weights in its linear layers and cells.
+    """A copy of ``model`` for CPU inference with int8 weights in its cells and linear layers.
 
     Args:
         model: A float model (left unchanged).
@@ -38,18 +117,27 @@ def quantize(model: M, mode: str = "int8") -> M:
     if mode not in QUANTIZATIONS:
         raise ValueError(f"quantization must be one of {QUANTIZATIONS}, got {mode!r}")
     model = copy.deepcopy(model).eval().cpu()
-    # The encoder runs once per clip: keep its layers in float.
-    encoder = getattr(model, "encoder", None)
-    skip = {id(m) for m in encoder.modules()} if isinstance(encoder, nn.Module) else set()
+    cells = [
+        (parent, name, child)
+        for parent in model.modules()
+        for name, child in parent.named_children()
+        if type(child) is nn.LSTMCell
+    ]
+    for parent, name, child in cells:
+        setattr(parent, name, Int8LSTMCell(child))
+    # The encoder runs once per clip and the attention reads its float weights: both stay.
+    skip: set[int] = set()
+    for part in ("encoder", "attention"):
+        for owner in (model, getattr(model, "decoder", None)):
+            module = getattr(owner, part, None)
+            if isinstance(module, nn.Module):
+                skip |= {id(m) for m in module.modules()}
     targets = {
         name
         for name, module in model.named_modules()
-        if isinstance(module, nn.Linear | nn.LSTMCell) and id(module) not in skip
+        if type(module) is nn.Linear and id(module) not in skip
     }
-    with warnings.catch_warnings():
-        # torch.ao.quantization announces its move to torchao; the API still works.
-        warnings.simplefilter("ignore", DeprecationWarning)
-        warnings.simplefilter("ignore", UserWarning)
+    with _quiet():
         return torch.ao.quantization.quantize_dynamic(  # type: ignore[no-untyped-call]
             model, targets, dtype=torch.qint8
         )

@@ -17,7 +17,7 @@ from torch import Tensor, nn
 
 from cospeech.nn.attention.base import Attention, AttentionState, length_mask
 from cospeech.nn.deferred import DeferredLSTMCell
-from cospeech.nn.fused import CellRun, FusedLSTMCell
+from cospeech.nn.fused import CellRun, fused_run
 
 __all__ = ["Decoder", "DecoderState", "Encoder", "PaddingMasked", "Postnet", "Prenet"]
 
@@ -232,19 +232,14 @@ class Decoder(nn.Module):
             self.attention.init_state(memory, lengths),
         )
 
-    def inference_cells(self, batch_size: int = 1) -> tuple[FusedLSTMCell, FusedLSTMCell] | None:
+    def inference_cells(self, batch_size: int = 1) -> tuple[CellRun, CellRun] | None:
         """The cells as inference runs them: fused, or None to call the cell modules.
 
-        Fused: one product per cell and step (:mod:`cospeech.nn.fused`). Cells that are not
-        float ``nn.LSTMCell`` (int8-quantized ones, say) run as they are.
+        Fused: one product per cell and step (:func:`cospeech.nn.fused.fused_run`; the int8
+        cells of :mod:`cospeech.nn.quantize` too). Other cells run as they are.
         """
-        cells = (self.attention_rnn, self.decoder_rnn)
-        if not all(type(cell) is nn.LSTMCell for cell in cells):
-            return None
-        return (
-            FusedLSTMCell.of(self.attention_rnn, batch_size),
-            FusedLSTMCell.of(self.decoder_rnn, batch_size),
-        )
+        runs = (fused_run(self.attention_rnn, batch_size), fused_run(self.decoder_rnn, batch_size))
+        return None if runs[0] is None or runs[1] is None else (runs[0], runs[1])
 
     def training_cells(
         self, steps: int, batch_size: int

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import torch
@@ -9,6 +10,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
+from cospeech.nn.attention.window import WindowedMemory
 from cospeech.nn.deferred import DeferredRows
 
 __all__ = [
@@ -125,15 +127,20 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         super().__init__(query_dim, memory_dim, attention_dim, n_filters, kernel_size)
         self.window = window
 
-    def process_memory(self, memory: Tensor) -> DeferredRows:
+    def process_memory(self, memory: Tensor) -> WindowedMemory:
         """The processed memory beside the memory, one row per frame of the flattened batch.
 
         Each step takes its window's rows of both at once; in training their gradients are
         summed in one buffer (:class:`~cospeech.nn.deferred.DeferredRows`), not one
-        source-sized gradient per step.
+        source-sized gradient per step. The windows' indices are computed for all steps at once
+        (:class:`~cospeech.nn.attention.window.WindowedMemory`).
         """
         both = torch.cat([self.memory(memory), memory], -1)
-        return DeferredRows(both.reshape(-1, both.shape[-1]))
+        return self.windowed(DeferredRows(both.reshape(-1, both.shape[-1])))
+
+    def windowed(self, rows: Callable[[Tensor], Tensor]) -> WindowedMemory:
+        """A sequence's :class:`WindowedMemory`, its ``[keys | memory]`` rows read by ``rows``."""
+        return WindowedMemory(rows, self.window, self.halo)
 
     def bounds(self, lengths: Tensor, step: int) -> tuple[Tensor, Tensor]:
         """``(first, last)`` allowed encoder frame of every item, ``(B,)`` each."""
@@ -155,40 +162,27 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         self,
         query: Tensor,
         memory: Tensor,
-        processed_memory: DeferredRows,
+        processed_memory: WindowedMemory,
         state: AttentionState,
         step: int,
         lengths: Tensor,
     ) -> tuple[Tensor, Tensor, AttentionState]:
         batch, max_len = state.weights.shape
-        width = 2 * self.window + 1
-        first, last = self.bounds(lengths, step)
-        offsets = torch.arange(width, device=memory.device)
-        positions = first[:, None] + offsets[None, :]  # (B, width)
-        valid = positions <= last[:, None]
-        index = positions.clamp(max=max_len - 1)
+        at = processed_memory.at(step, lengths, max_len, state.weights.dtype)
         # Location features of the window from the weights around it (zero beyond the edges).
-        halo_positions = (
-            first[:, None] - self.halo + torch.arange(width + 2 * self.halo, device=memory.device)
-        )
-        inside = (halo_positions >= 0) & (halo_positions < max_len)
-        halo_index = halo_positions.clamp(0, max_len - 1)
         previous = (
-            torch.stack(
-                [state.weights.gather(1, halo_index), state.cumulative.gather(1, halo_index)], dim=1
-            )
-            * inside[:, None, :]
+            torch.stack([state.weights.gather(1, at.halo), state.cumulative.gather(1, at.halo)], 1)
+            * at.inside
         )
         location = F.conv1d(previous, self.location_conv.weight)  # (B, F, width): no padding
         location = self.location_dense(location.transpose(1, 2))
         # Window rows by index_select on the flattened batch: several times faster than a
         # gather with an index expanded over the feature dimension (8 vs 50 us at 61 x 512).
-        rows = (index + torch.arange(batch, device=index.device)[:, None] * max_len).reshape(-1)
-        window = processed_memory(rows).view(batch, width, -1)
+        window = processed_memory.rows(at.rows).view(batch, at.frames.shape[1], -1)
         keys, values = torch.split(window, [location.shape[-1], memory.shape[-1]], -1)
         hidden = self.query(query)[:, None, :] + location + keys
-        energies = self.v(torch.tanh(hidden)).squeeze(-1).masked_fill(~valid, -torch.inf)
-        window_weights = F.softmax(energies, dim=1) * valid
+        # Every window holds at least one allowed frame, so the blocked ones get exactly 0.
+        window_weights = F.softmax(self.v(torch.tanh(hidden)).squeeze(-1) + at.blocked, dim=1)
         context = torch.bmm(window_weights[:, None, :], values).squeeze(1)
-        weights = memory.new_zeros(batch, max_len).scatter_add(1, index, window_weights)
+        weights = memory.new_zeros(batch, max_len).scatter_add(1, at.frames, window_weights)
         return context, weights, AttentionState(weights, state.cumulative + weights)

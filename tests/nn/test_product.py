@@ -1,0 +1,41 @@
+"""Every layout of the fixed-weight product computes ``x W^T + b``, at any row count."""
+
+import pytest
+import torch
+
+from cospeech.nn.product import KINDS, FixedProduct, onednn_available
+
+
+@pytest.mark.parametrize("bias", [True, False], ids=["bias", "no-bias"])
+@pytest.mark.parametrize("rows", [1, 5])
+@pytest.mark.parametrize("built_for", [1, 5])
+@pytest.mark.parametrize("kind", KINDS)
+def test_every_layout_equals_linear(kind, built_for, rows, bias):
+    if kind == "onednn" and not onednn_available():
+        pytest.skip("oneDNN does not run here")
+    torch.manual_seed(0)
+    weight, x = torch.randn(12, 7), torch.randn(rows, 7)
+    b = torch.randn(12) if bias else None
+    product = FixedProduct.of(weight, b, built_for, kind)
+    torch.testing.assert_close(product(x), torch.nn.functional.linear(x, weight, b))
+    assert product.kind == kind and product.out_features == 12
+
+
+def test_the_pick_and_its_errors():
+    weight = torch.randn(4, 3)
+    assert FixedProduct.of(weight, None, 1).kind == "transposed"
+    several = FixedProduct.of(weight, None, 8).kind
+    assert several == ("onednn" if onednn_available() else "left")
+    assert FixedProduct.of(weight.double(), None, 8).kind == "left"  # oneDNN: fp32 and bf16
+    with pytest.raises(ValueError, match="kind must be one of"):
+        FixedProduct.of(weight, None, 8, "sparse")
+
+
+@pytest.mark.parametrize("kind", ["transposed", "left"])
+def test_no_autograd_through_the_stored_weight(kind):
+    weight = torch.randn(4, 3, requires_grad=True)
+    product = FixedProduct.of(weight, None, 2, kind)
+    assert not product.weight.requires_grad
+    x = torch.randn(2, 3, requires_grad=True)
+    product(x).sum().backward()  # the graph reaches x only
+    assert x.grad is not None and weight.grad is None
