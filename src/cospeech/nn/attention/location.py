@@ -10,7 +10,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
-from cospeech.nn.attention.window import WindowedMemory
+from cospeech.nn.attention.window import WindowedMemory, window_bounds
 from cospeech.nn.deferred import DeferredRows
 
 __all__ = [
@@ -144,13 +144,8 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
 
     def bounds(self, lengths: Tensor, step: int) -> tuple[Tensor, Tensor]:
         """``(first, last)`` allowed encoder frame of every item, ``(B,)`` each."""
-        last_valid = lengths - 1
-        first = torch.clamp(
-            torch.clamp(last_valid.new_tensor(step - self.window), min=0), max=last_valid
-        )
-        last = torch.clamp(last_valid.new_tensor(step + self.window), max=last_valid)
-        last = torch.maximum(last, first)
-        return first, last
+        first, last = window_bounds(lengths.new_tensor([step]), lengths, self.window)
+        return first[0], last[0]
 
     def allowed(self, lengths: Tensor, step: int, max_len: int) -> Tensor:  # noqa: D102
         # The masked full-length form of the window (what the seed computes); forward() slices.

@@ -2,8 +2,8 @@
 
 A decoder step of :class:`~cospeech.nn.attention.LocalityConstrainedAttention` needs the
 encoder rows of its window and, around them, the previous weights (for the location
-features). Which rows those are depends only on the step and the lengths, so the indices of all
-steps are computed here in one vectorised call per sequence, not in some twenty small
+features). Which rows those are depends only on the step and the lengths, so the indices are
+computed here for a block of steps at a time in one vectorised call, not in some twenty small
 operations per step: at batch one a step's attention is otherwise bound by those operations,
 not by its arithmetic.
 """
@@ -17,7 +17,7 @@ from typing import NamedTuple
 import torch
 from torch import Tensor
 
-__all__ = ["StepWindow", "WindowedMemory", "step_windows"]
+__all__ = ["StepWindow", "WindowedMemory", "step_windows", "window_bounds"]
 
 
 class StepWindow(NamedTuple):
@@ -39,18 +39,23 @@ class StepWindow(NamedTuple):
     inside: Tensor
 
 
-def step_windows(
-    steps: Tensor, lengths: Tensor, window: int, halo: int, max_len: int, dtype: torch.dtype
-) -> StepWindow:
-    """The windows of ``steps`` ``(S,)``: every field gains a leading ``S`` dimension.
+def window_bounds(steps: Tensor, lengths: Tensor, window: int) -> tuple[Tensor, Tensor]:
+    """``(first, last)`` allowed frame of each step ``(S,)`` and item ``(B,)``: ``(S, B)`` each.
 
     Step ``t`` of an item of ``L`` frames attends to ``[min(max(t - W, 0), L - 1),
     min(t + W, L - 1)]`` (the seed's window: past the end it shrinks onto the last frames).
     """
     last_valid = (lengths - 1)[None, :]  # (1, B)
     steps = steps[:, None]
-    first = torch.minimum((steps - window).clamp(min=0), last_valid)  # (S, B)
-    last = torch.maximum(torch.minimum(steps + window, last_valid), first)
+    first = torch.minimum((steps - window).clamp(min=0), last_valid)
+    return first, torch.maximum(torch.minimum(steps + window, last_valid), first)
+
+
+def step_windows(
+    steps: Tensor, lengths: Tensor, window: int, halo: int, max_len: int, dtype: torch.dtype
+) -> StepWindow:
+    """The windows (:func:`window_bounds`) of ``steps`` ``(S,)``, each field ``(S, B, ...)``."""
+    first, last = window_bounds(steps, lengths, window)
     width = 2 * window + 1
     positions = first[..., None] + torch.arange(width, device=lengths.device)  # (S, B, width)
     index = positions.clamp(max=max_len - 1)
@@ -73,27 +78,27 @@ class WindowedMemory:
             over the batch (a :class:`~cospeech.nn.deferred.DeferredRows`, or any callable).
         window: ``W``, frames each side.
         halo: Frames the location kernel reaches each side.
+        block: Steps whose windows are computed together (bounds the tables' memory: a block
+            holds ``block * B * (10 W + 4 halo + 5)`` numbers).
     """
 
     rows: Callable[[Tensor], Tensor]
     window: int
     halo: int
-    _lengths: Tensor | None = field(default=None, repr=False)
+    block: int = 256
+    _key: tuple[Tensor, int] | None = field(default=None, repr=False)
     _windows: StepWindow | None = field(default=None, repr=False)
 
     def at(self, step: int, lengths: Tensor, max_len: int, dtype: torch.dtype) -> StepWindow:
-        """Step ``step``'s window; the first call computes those of steps ``0..max_len-1``.
+        """Step ``step``'s window (``blocked`` and ``inside`` in ``dtype``).
 
-        ``dtype``: of the energies (``blocked`` and ``inside`` are made in it).
+        Computed with the next ``block - 1`` steps' when not already: decoders run the steps
+        in order.
         """
-        if self._lengths is not lengths:  # one sequence runs with one lengths tensor
-            steps = torch.arange(max_len, device=lengths.device)
+        start = step - step % self.block
+        if self._key is None or self._key[0] is not lengths or self._key[1] != start:
+            steps = torch.arange(start, start + self.block, device=lengths.device)
             self._windows = step_windows(steps, lengths, self.window, self.halo, max_len, dtype)
-            self._lengths = lengths
+            self._key = (lengths, start)
         assert self._windows is not None
-        if step < max_len:
-            return StepWindow(*(table[step] for table in self._windows))
-        # A decoder may run past the encoder's length; such steps are computed alone.
-        steps = torch.tensor([step], device=lengths.device)
-        single = step_windows(steps, lengths, self.window, self.halo, max_len, dtype)
-        return StepWindow(*(table[0] for table in single))
+        return StepWindow(*(table[step - start] for table in self._windows))

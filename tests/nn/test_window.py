@@ -1,0 +1,35 @@
+"""The locality attention's window tables equal the seed's window rule, block by block."""
+
+import pytest
+import torch
+
+from cospeech.nn.attention.window import WindowedMemory, step_windows
+
+
+def test_windows_follow_the_seeds_rule():
+    lengths, window, halo, max_len = torch.tensor([40, 9, 1]), 3, 2, 40
+    at = step_windows(torch.arange(45), lengths, window, halo, max_len, torch.float64)
+    for t in range(45):
+        for b, n in enumerate(lengths.tolist()):
+            first, last = min(max(t - window, 0), n - 1), min(t + window, n - 1)
+            allowed = at.blocked[t, b] == 0
+            assert at.frames[t, b][allowed].tolist() == list(range(first, last + 1))
+            assert (at.frames[t, b] < max_len).all()
+            assert at.rows[t, b * 7 : (b + 1) * 7].tolist() == (at.frames[t, b] + b * 40).tolist()
+            around = list(range(first - halo, first + 7 + halo))
+            assert at.halo[t, b].tolist() == [min(max(f, 0), max_len - 1) for f in around]
+            assert at.inside[t, b, 0].tolist() == [float(0 <= f < max_len) for f in around]
+
+
+@pytest.mark.parametrize("block", [1, 7, 256])
+def test_every_block_size_gives_each_steps_own_window(block):
+    lengths, max_len = torch.tensor([30, 12]), 30
+    memory = WindowedMemory(lambda rows: rows, window=4, halo=3, block=block)
+    for step in [0, 1, 6, 7, 8, 29, 35, 2]:  # in order, past the end, then back
+        got = memory.at(step, lengths, max_len, torch.float32)
+        alone = step_windows(torch.tensor([step]), lengths, 4, 3, max_len, torch.float32)
+        for a, b in zip(got, alone, strict=True):
+            torch.testing.assert_close(a, b[0])
+    other = torch.tensor([5, 30])  # another sequence's lengths: tables rebuilt
+    alone = step_windows(torch.tensor([2]), other, 4, 3, max_len, torch.float32)
+    torch.testing.assert_close(memory.at(2, other, max_len, torch.float32).frames, alone.frames[0])
