@@ -7,9 +7,8 @@ dynamically quantised product per step (PyTorch's own int8 ``LSTMCell`` runs two
 its own quantisation of the input, and one scale for the whole matrix). The decoder's other
 ``nn.Linear`` layers (prenet, projection) go through ``torch.ao.quantization.quantize_dynamic``
 (weights int8, activations quantised on the fly). The encoder, which runs once per clip, and the
-attention, whose layers are small and whose location kernel is built from its float weights,
-stay in float. Outputs differ from fp32 by the quantisation error;
-``benchmarks/bench_generate.py`` reports it.
+attention, whose layers are small, stay in float. Outputs differ from fp32 by the quantisation
+error; ``benchmarks/bench_generate.py`` reports it.
 """
 
 from __future__ import annotations
@@ -125,7 +124,7 @@ def quantize(model: M, mode: str = "int8") -> M:
     ]
     for parent, name, child in cells:
         setattr(parent, name, Int8LSTMCell(child))
-    # The encoder runs once per clip and the attention reads its float weights: both stay.
+    # The encoder runs once per clip and the attention's layers are small: both stay float.
     skip: set[int] = set()
     for part in ("encoder", "attention"):
         for owner in (model, getattr(model, "decoder", None)):
