@@ -115,7 +115,6 @@ class DeferredLSTMCell:
             dtype = torch.get_autocast_dtype(device)
         weight, bias = concatenated(cell, projected)  # (4H, K), (4H,)
         weight = weight.to(dtype)
-        self._dtype = dtype
         # Weights first, not oneDNN's packed layout: that one is faster alone (16 rows: 2.1 vs
         # 2.9 ms, benchmarks/bench_product.py) but was no faster inside a training step
         # (interleaved A/B at the preset's size), and packing copies the weights per pass.
@@ -156,7 +155,7 @@ class DeferredLSTMCell:
         h, c = state
         rest = inputs[1:] if self.projected else inputs
         x = torch.cat([*rest, h], -1)
-        self._inputs.append(x.detach().to(self._dtype))
+        self._inputs.append(x.detach().to(self._product.weight.dtype))
         gates = _FixedWeightProduct.apply(  # type: ignore[no-untyped-call]
             x, sink, self._product, self._backward
         )

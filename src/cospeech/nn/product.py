@@ -6,7 +6,7 @@ of times per sequence with the same weight. The fastest CPU kernel depends on th
 
 - one row: MKL's matrix-vector product on the transposed weight (bound by reading it);
 - several rows on a CPU with oneDNN: its linear on a weight packed once into its blocked
-  layout, about 1.3x faster than MKL's best layout at 16 to 40 rows, with the same fp32
+  layout, 1.2-1.3x faster than MKL's best layout at 16 to 40 rows, with the same fp32
   arithmetic. PyTorch exposes that kernel only as the ``torch.ops.mkldnn`` operators its
   compiler uses, not as a public function, hence the probe below and the fallback;
 - otherwise (GPUs, or no oneDNN): the weights as the left operand, ``(W x^T)^T``, MKL's faster
