@@ -12,7 +12,7 @@ DEVICES = ["cpu"] + (["cuda"] if torch.cuda.is_available() else [])
 @pytest.mark.parametrize("device", DEVICES)
 @pytest.mark.parametrize(
     ("reference", "torch_version", "tolerance"),
-    [(LogMelExtractor, TorchLogMelExtractor, 2e-3), (MFCCExtractor, TorchMFCCExtractor, 1e-3)],
+    [(LogMelExtractor, TorchLogMelExtractor, 1e-5), (MFCCExtractor, TorchMFCCExtractor, 1e-4)],
     ids=["log_mel", "mfcc"],
 )
 def test_equals_librosa(arctic_clip, device, reference, torch_version, tolerance):

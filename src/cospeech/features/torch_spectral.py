@@ -4,9 +4,10 @@ Written with ``torch.stft`` and librosa's own mel filterbank rather than torchau
 last release pins an old torch, and these few lines reproduce librosa's conventions (centred
 frames with zero padding, periodic Hann window, Slaney mel filters, ``power_to_db`` with an
 80 dB floor per clip, orthonormal DCT-II) exactly, so the two extractors are interchangeable.
-Measured on the reference clip in float32: log-mel within 2e-3 of librosa's (the largest gaps in
-the quietest bands, where the log magnifies rounding), MFCC within 1e-3
-(``tests/features/test_torch_spectral.py`` asserts both).
+The STFT and mel power are computed in float64: on the reference clip
+log-mel is within 2e-6 of librosa's and MFCC within 4e-5 (``tests/features/test_torch_spectral.py``
+asserts 1e-5 and 1e-4; in float32 the gaps were 1e-3, in the quietest bands, where the log
+magnifies rounding).
 """
 
 from __future__ import annotations
@@ -50,9 +51,17 @@ class _TorchSpectral(FeatureExtractor):
         self.device = torch.device(device or ("cuda" if torch.cuda.is_available() else "cpu"))
 
     def mel_power(self, audio: torch.Tensor, sample_rate: int, fps: float) -> torch.Tensor:
-        """``(B, n_samples)`` -> ``(B, n_mels, frames)`` mel power, as librosa's."""
+        """``(B, n_samples)`` -> ``(B, n_mels, frames)`` mel power, as librosa's, in float64.
+
+        Float64 because the quiet bands' power is far below the FFT's float32 rounding of a
+        frame's loudest bins: in float32 two calls on the same clip could differ there by 1e-3
+        after the log (the CPU FFT's threading is not reproducible), and features must not.
+        """
         hop = int(1 / fps * sample_rate)
-        window = torch.hann_window(self.n_fft, periodic=True, device=audio.device)
+        audio = audio.double()
+        window = torch.hann_window(
+            self.n_fft, periodic=True, dtype=audio.dtype, device=audio.device
+        )
         spectrum = torch.stft(
             audio,
             self.n_fft,
@@ -62,12 +71,12 @@ class _TorchSpectral(FeatureExtractor):
             pad_mode="constant",
             return_complex=True,
         )
-        basis = torch.from_numpy(_mel_basis(sample_rate, self.n_fft, self.n_mels)).to(audio.device)
+        basis = torch.from_numpy(_mel_basis(sample_rate, self.n_fft, self.n_mels)).to(audio)
         return torch.matmul(basis, spectrum.abs() ** 2)
 
     @abstractmethod
     def finish(self, power: torch.Tensor) -> torch.Tensor:
-        """``(B, n_mels, frames)`` mel power -> ``(B, frames, dim)`` features."""
+        """``(B, n_mels, frames)`` mel power -> ``(B, frames, dim)`` features (its dtype)."""
 
     def extract(self, clip: Clip) -> NDArray[np.floating[Any]]:
         return self.extract_batch([clip])[0]
@@ -85,7 +94,7 @@ class _TorchSpectral(FeatureExtractor):
             features = self.finish(self.mel_power(batch, rates.pop(), clips[0].fps))
         hop = int(1 / clips[0].fps * clips[0].sample_rate)
         # Zero padding past a clip's end leaves its own frames as librosa computes them.
-        return [features[i, : 1 + n // hop].cpu().numpy() for i, n in enumerate(lengths)]
+        return [features[i, : 1 + n // hop].float().cpu().numpy() for i, n in enumerate(lengths)]
 
 
 @FEATURES.register("log_mel_torch")
@@ -135,5 +144,5 @@ class TorchMFCCExtractor(_TorchSpectral):
         # librosa.power_to_db(ref=1, amin=1e-10, top_db=80), the floor per clip
         db = 10.0 * torch.log10(torch.clamp(power, min=1e-10))
         db = torch.maximum(db, db.amax(dim=(1, 2), keepdim=True) - 80.0)
-        dct = torch.from_numpy(_dct_matrix(self.n_mels, self.n_mfcc)).to(power.device)
+        dct = torch.from_numpy(_dct_matrix(self.n_mels, self.n_mfcc)).to(power)
         return torch.matmul(dct, db).transpose(1, 2)
