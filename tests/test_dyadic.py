@@ -1,9 +1,11 @@
-"""GENEA 2023 dyadic end to end: the interlocutor-aware model learns what the monadic cannot."""
+"""GENEA 2023 dyadic end to end: the interlocutor-aware model learns to use the interlocutor."""
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+import torch
 
 from cospeech.cli import main
 from cospeech.data.genea2023 import Genea2023Dataset
@@ -19,32 +21,51 @@ def corpus(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def trained(corpus, tmp_path_factory) -> dict[str, tuple[float, Path]]:
-    """Validation loss and checkpoint of the tiny recipe without and with the interlocutor."""
+def trained(corpus, tmp_path_factory) -> tuple[Any, Path]:
+    """The tiny_dyadic recipe trained on the corpus: its CLI object and last checkpoint."""
     from cospeech.lit.cli import run_lightning_cli
 
-    results = {}
-    for recipe in ("tiny", "tiny_dyadic"):
-        root = tmp_path_factory.mktemp(recipe)
-        args = ["fit", "--config", recipe, "--data.root", str(corpus)]
-        args += ["--data.cache", str(root / "cache"), "--data.word_vectors"]
-        args += [str(corpus / "vectors.vec"), "--trainer.max_steps", STEPS]
-        args += ["--trainer.default_root_dir", str(root), "--trainer.enable_progress_bar", "false"]
-        cli = run_lightning_cli(args)
-        (metrics,) = cli.trainer.validate(cli.model, datamodule=cli.datamodule, verbose=False)
-        checkpoint = Path(cli.trainer.checkpoint_callback.last_model_path)
-        results[recipe] = (metrics["val/loss"], checkpoint)
-    return results
+    root = tmp_path_factory.mktemp("tiny_dyadic")
+    args = ["fit", "--config", "tiny_dyadic", "--data.root", str(corpus)]
+    args += ["--data.cache", str(root / "cache"), "--data.word_vectors"]
+    args += [str(corpus / "vectors.vec"), "--trainer.max_steps", STEPS]
+    args += ["--trainer.default_root_dir", str(root), "--trainer.enable_progress_bar", "false"]
+    cli = run_lightning_cli(args)
+    return cli, Path(cli.trainer.checkpoint_callback.last_model_path)
 
 
-def test_the_dyadic_model_beats_the_monadic_one_on_validation(trained):
-    monadic, dyadic = trained["tiny"][0], trained["tiny_dyadic"][0]
-    print({"monadic val/loss": monadic, "dyadic val/loss": dyadic})
-    assert dyadic < 0.85 * monadic, (dyadic, monadic)
+def test_the_dyadic_model_predicts_held_out_motion_from_the_interlocutor(trained):
+    """On the validation recordings, the true interlocutor's features give a lower loss than
+    the other recording's interlocutor: what the model learned of the interlocutor generalises.
+
+    One trained model against itself, so the outcome does not hang on where 600 free-running
+    steps end up: comparing with a separately trained monadic model did (the same recipes gave
+    dyadic/monadic validation losses of 0.235/0.393, 0.274/0.289 and 0.456/0.390 as nothing
+    but the order of floating-point sums changed).
+    """
+    cli = trained[0]
+    module = cli.model.eval()
+    batch = next(iter(cli.datamodule.val_dataloader()))
+    assert len(batch.lengths) == 2  # both validation recordings, each with its interlocutor
+    names = cli.datamodule.manifest["feature_names"]
+    heard = torch.tensor([name.startswith("interlocutor_") for name in names])
+    assert 0 < int(heard.sum()) < len(names)
+    target = module.to_model_space(batch.motion)
+
+    def loss(features: torch.Tensor) -> float:
+        torch.manual_seed(0)  # the same prenet dropout for both
+        with torch.no_grad():
+            output = module.model(features, batch.lengths, target, module.teacher_forcing)
+            return float(module.loss(output, target, batch.lengths)[0])
+
+    swapped = torch.where(heard, batch.features.roll(1, 0), batch.features)
+    true, other = loss(batch.features), loss(swapped)
+    print({"val/loss, its interlocutor": true, "the other recording's": other})
+    assert true < 0.9 * other, (true, other)
 
 
 def test_dyadic_generation_from_a_checkpoint(trained, corpus, tmp_path):
-    checkpoint = str(trained["tiny_dyadic"][1])
+    checkpoint = str(trained[1])
     out = tmp_path / "tst"
     args = ["generate", "--checkpoint", checkpoint, "--no-dropout", "--quiet"]
     assert main([*args, "--data", str(corpus), "--split", "tst", "-o", str(out)]) == 0
@@ -73,6 +94,6 @@ def test_interlocutor_files_without_its_audio_are_refused(trained, corpus, tmp_p
     stem = "tst_dyadic_000"
     wav = corpus / "tst" / "main-agent" / "wav" / f"{stem}.wav"
     bvh = corpus / "tst" / "interloctr" / "bvh" / f"{stem}.bvh"
-    args = ["generate", "--checkpoint", str(trained["tiny_dyadic"][1]), "--wav", str(wav)]
+    args = ["generate", "--checkpoint", str(trained[1]), "--wav", str(wav)]
     assert main([*args, "--interlocutor-bvh", str(bvh), "-o", str(tmp_path / "x.bvh")]) == 1
     assert "need --interlocutor-wav" in capsys.readouterr().err

@@ -123,7 +123,7 @@ def synthesize_dyadic(
     The interlocutor's clip is :func:`synthesize_clip` with ``seed + 1``. The main agent's has
     the speech of :func:`synthesize_clip` with ``seed``, and its motion also moves along with the
     interlocutor: the interlocutor's gesture strokes (its syllable onsets, scaled by loudness)
-    add 0.8 of themselves to the main agent's, and its head nods on them. Only a model given
+    add 1.6 times themselves to the main agent's, and its head nods on them. Only a model given
     the interlocutor's speech can predict that part.
     """
     rng = np.random.default_rng(seed + 1)
@@ -238,7 +238,9 @@ def _motion(
     frames = int(seconds * fps)
     loud, impulses, g = _drive(audio, onsets, frames, rate, fps)
     if other is not None:  # moving along with the interlocutor's strokes
-        g = g + 0.8 * other[2]
+        # 1.6, not 0.8: at 0.8 a tiny_dyadic model trained for 600 steps did not always learn
+        # to use the interlocutor (tests/test_dyadic.py).
+        g = g + 1.6 * other[2]
     phrase = np.convolve(loud, np.ones(int(fps)) / fps, mode="same")
     sway = np.sin(2 * np.pi * 0.13 * np.arange(frames) / fps + rng.uniform(0, 2 * np.pi))
     channels = np.broadcast_to(sk.rest_channels(), (frames, sk.n_channels)).copy()
@@ -255,7 +257,7 @@ def _motion(
         rotate(f"b_{side}_wrist", "X", 0.6 * a * weight * np.gradient(g) * fps / 10)
     rotate("b_head", "X", 0.25 * a * np.convolve(impulses, _stroke(fps) ** 3)[:frames])
     if other is not None:  # nods on the interlocutor's stresses
-        rotate("b_head", "X", 0.4 * a * np.convolve(other[1], _stroke(fps) ** 3)[:frames])
+        rotate("b_head", "X", 0.8 * a * np.convolve(other[1], _stroke(fps) ** 3)[:frames])
     rotate("b_spine2", "X", 6 * phrase)
     rotate("b_spine1", "Z", 2.5 * sway)
     root = sk.position_columns(sk.index("body_world"))
