@@ -55,34 +55,55 @@ def test_deferred_cell_refuses_more_steps_than_it_was_built_for():
         runner((torch.zeros(1, 4),), state)
 
 
-def test_deferred_rows_equal_index_select_and_its_gradient():
+def test_deferred_rows_and_frames_equal_plain_indexing_and_its_gradient():
+    """Rows and slices, in any mix and overlapping: the same values and the same gradient."""
     torch.manual_seed(0)
-    source = torch.randn(10, 4, requires_grad=True)
-    picks = [torch.tensor([0, 3, 3, 9]), torch.tensor([1, 1]), torch.tensor([9, 0, 5])]
-    scale = [torch.randn(len(p), 4) for p in picks]
+    source = torch.randn(2, 5, 4, requires_grad=True)  # (B, T, F), flattened rows 0..9
+    picks = [torch.tensor([0, 3, 3, 9]), (1, 3), torch.tensor([9, 0, 5]), (0, 5), (4, 1)]
+
+    def total(part) -> Tensor:  # type: ignore[no-untyped-def]
+        return sum(
+            ((part(p) * (i + 1.5) * torch.arange(4.0)).sum() for i, p in enumerate(picks)),
+            torch.zeros(()),
+        )
+
+    def plain(pick) -> Tensor:  # type: ignore[no-untyped-def]
+        if isinstance(pick, tuple):
+            return source[:, pick[0] : pick[0] + pick[1]]
+        return source.reshape(-1, 4).index_select(0, pick)
+
     rows = DeferredRows(source)
-    deferred = sum(
-        ((rows(p) * s).sum() for p, s in zip(picks, scale, strict=True)), torch.zeros(())
-    )
-    plain = sum(
-        ((source.index_select(0, p) * s).sum() for p, s in zip(picks, scale, strict=True)),
-        torch.zeros(()),
-    )
-    close(deferred, plain)
+    deferred = total(lambda p: rows.frames(*p) if isinstance(p, tuple) else rows(p))
+    expected_total = total(plain)
+    close(deferred, expected_total)
     (got,) = torch.autograd.grad(deferred, source)
-    (expected,) = torch.autograd.grad(plain, source)
+    (expected,) = torch.autograd.grad(expected_total, source)
     close(got, expected)
     with torch.no_grad():
-        close(DeferredRows(source)(picks[0]), source[picks[0]])
+        close(DeferredRows(source)(picks[0]), source.reshape(-1, 4)[picks[0]])
+        view = DeferredRows(source).frames(1, 3)
+        assert view.data_ptr() == source[:, 1].data_ptr()  # a view, nothing copied
+        close(view, source[:, 1:4])
+
+
+class _PlainRows:
+    """A window source by plain index_select and slicing: autograd's own gradient per step."""
+
+    def __init__(self, source: Tensor) -> None:
+        self.source = source
+
+    def __call__(self, rows: Tensor) -> Tensor:
+        return self.source.reshape(-1, self.source.shape[-1]).index_select(0, rows)
+
+    def frames(self, start: int, width: int) -> Tensor:
+        return self.source[:, start : start + width]
 
 
 class _IndexSelectRows(LocalityConstrainedAttention):
-    """Window rows by plain index_select: autograd's own gradient, one per step."""
+    """Window rows by plain index_select and slices: autograd's own gradient, one per step."""
 
     def process_memory(self, memory: Tensor):  # type: ignore[override]
-        both = torch.cat([self.memory(memory), memory], -1)
-        flat = both.reshape(-1, both.shape[-1])
-        return self.windowed(lambda rows: flat.index_select(0, rows))
+        return self.windowed(_PlainRows(self.memory(memory)), _PlainRows(memory))
 
 
 class _CellModules(Decoder):

@@ -180,8 +180,15 @@ class _RowsSink(torch.autograd.Function):
         return total, None
 
 
+def _accumulator(accumulator: list[Tensor], like: Tensor, shape: torch.Size) -> Tensor:
+    """The shared ``(B, T, F)`` gradient buffer, zeroed by the first step's backward."""
+    if not accumulator:
+        accumulator.append(like.new_zeros(shape))
+    return accumulator[0]
+
+
 class _RowsStep(torch.autograd.Function):
-    """``source.index_select(0, rows)``, adding its gradient into the shared accumulator."""
+    """Rows of the flattened source, adding their gradient into the shared accumulator."""
 
     @staticmethod
     def forward(
@@ -190,28 +197,46 @@ class _RowsStep(torch.autograd.Function):
         ctx.save_for_backward(rows)
         ctx.accumulator = accumulator
         ctx.shape = source.shape
-        return source.index_select(0, rows)
+        return source.reshape(-1, source.shape[-1]).index_select(0, rows)
 
     @staticmethod
     def backward(ctx: Any, grad: Tensor) -> tuple[Tensor | None, ...]:
         (rows,) = ctx.saved_tensors
-        if not ctx.accumulator:
-            ctx.accumulator.append(grad.new_zeros(ctx.shape))
-        ctx.accumulator[0].index_add_(0, rows, grad)
+        total = _accumulator(ctx.accumulator, grad, ctx.shape)
+        total.view(-1, total.shape[-1]).index_add_(0, rows, grad)
         return None, grad.new_zeros(()), None, None
 
 
-class DeferredRows:
-    """Rows of one ``(N, D)`` tensor taken at every step, their gradients summed in one buffer.
+class _FramesStep(torch.autograd.Function):
+    """``source[:, start : start + width]`` (a view), its gradient added into the accumulator."""
 
-    Autograd's ``index_select`` backward zero-fills a gradient the size of the whole source at
-    every step and adds it to the running sum: for the attention window over a 300-frame batch
-    of 16 (a 4800 x 640 source), that was a third of a training step's time, growing with the
-    square of the length. Here each step's backward adds its rows into one buffer, which the
-    source receives once. Without autograd it is a plain ``index_select``.
+    @staticmethod
+    def forward(
+        ctx: Any, source: Tensor, token: Tensor, start: int, width: int, accumulator: list[Tensor]
+    ) -> Tensor:
+        ctx.window = (start, width)
+        ctx.accumulator = accumulator
+        ctx.shape = source.shape
+        return source.narrow(1, start, width)
+
+    @staticmethod
+    def backward(ctx: Any, grad: Tensor) -> tuple[Tensor | None, ...]:
+        start, width = ctx.window
+        _accumulator(ctx.accumulator, grad, ctx.shape).narrow(1, start, width).add_(grad)
+        return None, grad.new_zeros(()), None, None, None
+
+
+class DeferredRows:
+    """Parts of one ``(B, T, F)`` tensor taken at every step, their gradients summed in one buffer.
+
+    Autograd's ``index_select`` or slice backward zero-fills a gradient the size of the whole
+    source at every step and adds it to the running sum: for the attention window over a
+    300-frame batch of 16, that was a third of a training step's time, growing with the square
+    of the length. Here each step's backward adds its part into one buffer, which the source
+    receives once. Without autograd they are a plain ``index_select`` and a view.
 
     Args:
-        source: ``(N, D)``.
+        source: ``(B, T, F)``.
     """
 
     def __init__(self, source: Tensor) -> None:
@@ -225,9 +250,17 @@ class DeferredRows:
             )
 
     def __call__(self, rows: Tensor) -> Tensor:
-        """``(R,)`` row indices -> ``(R, D)``."""
+        """``(R,)`` rows of the source flattened to ``(B * T, F)`` -> ``(R, F)``."""
         if self._token is None:
-            return self.source.index_select(0, rows)
+            return self.source.reshape(-1, self.source.shape[-1]).index_select(0, rows)
         return _RowsStep.apply(  # type: ignore[no-untyped-call]
             self._detached, self._token, rows, self._accumulator
+        )
+
+    def frames(self, start: int, width: int) -> Tensor:
+        """``source[:, start : start + width]``: ``(B, width, F)``, a view of the source."""
+        if self._token is None:
+            return self.source.narrow(1, start, width)
+        return _FramesStep.apply(  # type: ignore[no-untyped-call]
+            self._detached, self._token, start, width, self._accumulator
         )

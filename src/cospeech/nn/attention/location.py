@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import torch
@@ -10,7 +9,12 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
-from cospeech.nn.attention.window import WindowedMemory, window_bounds
+from cospeech.nn.attention.window import (
+    StepSlice,
+    WindowedMemory,
+    WindowSource,
+    window_bounds,
+)
 from cospeech.nn.deferred import DeferredRows
 
 __all__ = [
@@ -128,19 +132,29 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         self.window = window
 
     def process_memory(self, memory: Tensor) -> WindowedMemory:
-        """The processed memory beside the memory, one row per frame of the flattened batch.
+        """The processed memory and the memory, which each step reads its window of.
 
-        Each step takes its window's rows of both at once; in training their gradients are
-        summed in one buffer (:class:`~cospeech.nn.deferred.DeferredRows`), not one
-        source-sized gradient per step. The windows' indices are computed for all steps at once
+        In training their gradients are summed in one buffer each
+        (:class:`~cospeech.nn.deferred.DeferredRows`), not one source-sized gradient per step.
+        The windows' indices are computed for many steps at once
         (:class:`~cospeech.nn.attention.window.WindowedMemory`).
         """
-        both = torch.cat([self.memory(memory), memory], -1)
-        return self.windowed(DeferredRows(both.reshape(-1, both.shape[-1])))
+        return self.windowed(DeferredRows(self.memory(memory)), DeferredRows(memory))
 
-    def windowed(self, rows: Callable[[Tensor], Tensor]) -> WindowedMemory:
-        """A sequence's :class:`WindowedMemory`, its ``[keys | memory]`` rows read by ``rows``."""
-        return WindowedMemory(rows, self.window, self.halo)
+    def windowed(self, keys: WindowSource, values: WindowSource) -> WindowedMemory:
+        """A sequence's :class:`WindowedMemory` over its ``keys`` and ``values`` sources."""
+        return WindowedMemory(keys, values, self.location_kernel(), self.window, self.halo)
+
+    def location_kernel(self) -> Tensor:
+        """``(2 * kernel_size, A)``: the location convolution then its dense layer, one matrix.
+
+        Row ``c * kernel_size + k`` maps tap ``k`` of channel ``c`` (previous, cumulative
+        weights). Both layers are linear, so the window's location features are one product of
+        its patches with this (the same numbers up to rounding; no 32-channel intermediate).
+        """
+        conv = self.location_conv.weight  # (F, 2, K)
+        kernel = torch.einsum("af,fck->cka", self.location_dense.weight, conv)
+        return kernel.reshape(-1, kernel.shape[-1])
 
     def bounds(self, lengths: Tensor, step: int) -> tuple[Tensor, Tensor]:
         """``(first, last)`` allowed encoder frame of every item, ``(B,)`` each."""
@@ -164,20 +178,40 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
     ) -> tuple[Tensor, Tensor, AttentionState]:
         batch, max_len = state.weights.shape
         at = processed_memory.at(step, lengths, max_len, state.weights.dtype)
-        # Location features of the window from the weights around it (zero beyond the edges).
-        previous = (
-            torch.stack([state.weights.gather(1, at.halo), state.cumulative.gather(1, at.halo)], 1)
-            * at.inside
-        )
-        location = F.conv1d(previous, self.location_conv.weight)  # (B, F, width): no padding
-        location = self.location_dense(location.transpose(1, 2))
-        # Window rows by index_select on the flattened batch: several times faster than a
-        # gather with an index expanded over the feature dimension (8 vs 50 us at 61 x 512).
-        window = processed_memory.rows(at.rows).view(batch, at.frames.shape[1], -1)
-        keys, values = torch.split(window, [location.shape[-1], memory.shape[-1]], -1)
-        hidden = self.query(query)[:, None, :] + location + keys
+        if isinstance(at, StepSlice):
+            # The same window for every item: slices, and zero padding beyond the edges.
+            start, width = at.start, at.width
+            lo, hi = start - self.halo, start + width + self.halo
+            around = torch.stack(
+                [state.weights[:, max(lo, 0) : hi], state.cumulative[:, max(lo, 0) : hi]], 1
+            )
+            if lo < 0 or hi > max_len:
+                around = F.pad(around, (max(-lo, 0), max(hi - max_len, 0)))
+            keys = processed_memory.keys.frames(start, width)
+            values = processed_memory.values.frames(start, width)
+        else:
+            width = at.frames.shape[1]
+            around = (
+                torch.stack(
+                    [state.weights.gather(1, at.halo), state.cumulative.gather(1, at.halo)], 1
+                )
+                * at.inside
+            )  # (B, 2, width + 2 * halo), zero beyond the edges
+            # index_select on the flattened batch: several times faster than a gather with an
+            # index expanded over the feature dimension (8 vs 50 us at 61 x 512).
+            keys = processed_memory.keys(at.rows).view(batch, width, -1)
+            values = processed_memory.values(at.rows).view(batch, width, -1)
+        # Each window frame's patch of previous and cumulative weights: (B, width, 2 * K).
+        patches = around.unfold(2, 2 * self.halo + 1, 1).transpose(1, 2).reshape(batch, width, -1)
+        kernel = processed_memory.kernel
+        hidden = torch.baddbmm(keys, patches, kernel.expand(batch, *kernel.shape))
+        hidden = hidden + self.query(query)[:, None, :]
         # Every window holds at least one allowed frame, so the blocked ones get exactly 0.
-        window_weights = F.softmax(self.v(torch.tanh(hidden)).squeeze(-1) + at.blocked, dim=1)
+        energies = torch.matmul(torch.tanh(hidden), self.v.weight[0]) + at.blocked
+        window_weights = F.softmax(energies, dim=1)
         context = torch.bmm(window_weights[:, None, :], values).squeeze(1)
-        weights = memory.new_zeros(batch, max_len).scatter_add(1, at.frames, window_weights)
+        if isinstance(at, StepSlice):
+            weights = F.pad(window_weights, (at.start, max_len - at.start - width))
+        else:
+            weights = memory.new_zeros(batch, max_len).scatter_add(1, at.frames, window_weights)
         return context, weights, AttentionState(weights, state.cumulative + weights)

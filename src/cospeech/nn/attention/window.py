@@ -5,19 +5,26 @@ encoder rows of its window and, around them, the previous weights (for the locat
 features). Which rows those are depends only on the step and the lengths, so the indices are
 computed here for a block of steps at a time in one vectorised call, not in some twenty small
 operations per step: at batch one a step's attention is otherwise bound by those operations,
-not by its arithmetic.
+not by its arithmetic. While every item's window starts at the same frame (always, for items
+of one length) a step reads its window as a slice instead, a view: no rows copied.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import torch
 from torch import Tensor
 
-__all__ = ["StepWindow", "WindowedMemory", "step_windows", "window_bounds"]
+__all__ = [
+    "StepSlice",
+    "StepWindow",
+    "WindowSource",
+    "WindowedMemory",
+    "step_windows",
+    "window_bounds",
+]
 
 
 class StepWindow(NamedTuple):
@@ -69,36 +76,78 @@ def step_windows(
     )
 
 
+class StepSlice(NamedTuple):
+    """A step whose window starts at the same frame for every item: a slice of the memory.
+
+    Args:
+        start: The window's first frame (``max(t - W, 0)`` for every item).
+        width: Its frames, ``min(2 W + 1, T_in - start)``.
+        blocked: ``(B, width)`` 0 on the allowed frames, -inf past each item's window end.
+    """
+
+    start: int
+    width: int
+    blocked: Tensor
+
+
+class WindowSource(Protocol):
+    """Per-frame rows of a ``(B, T_in, F)`` tensor, as a step's window reads them."""
+
+    def __call__(self, rows: Tensor) -> Tensor:
+        """``(R,)`` rows of the tensor flattened to ``(B * T_in, F)`` -> ``(R, F)``."""
+        ...
+
+    def frames(self, start: int, width: int) -> Tensor:
+        """``(B, width, F)``: frames ``start`` to ``start + width - 1`` of every item."""
+        ...
+
+
 @dataclass
 class WindowedMemory:
     """One sequence's memory as the locality attention reads it.
 
     Args:
-        rows: ``(R,)`` row indices -> ``(R, A + D)`` rows of ``[keys | memory]`` flattened
-            over the batch (a :class:`~cospeech.nn.deferred.DeferredRows`, or any callable).
+        keys: The processed memory ``(B, T_in, A)`` (a
+            :class:`~cospeech.nn.deferred.DeferredRows`, or any :class:`WindowSource`).
+        values: The memory ``(B, T_in, D)``, likewise.
+        kernel: ``(2 * kernel_size, A)`` the location convolution and its dense layer as one
+            matrix over a frame's patch of previous and cumulative weights.
         window: ``W``, frames each side.
         halo: Frames the location kernel reaches each side.
         block: Steps whose windows are computed together (bounds the tables' memory: a block
             holds ``block * B * (10 W + 4 halo + 5)`` numbers).
     """
 
-    rows: Callable[[Tensor], Tensor]
+    keys: WindowSource
+    values: WindowSource
+    kernel: Tensor
     window: int
     halo: int
     block: int = 256
     _key: tuple[Tensor, int] | None = field(default=None, repr=False)
     _windows: StepWindow | None = field(default=None, repr=False)
+    _shortest: int = field(default=0, repr=False)
 
-    def at(self, step: int, lengths: Tensor, max_len: int, dtype: torch.dtype) -> StepWindow:
+    def at(
+        self, step: int, lengths: Tensor, max_len: int, dtype: torch.dtype
+    ) -> StepWindow | StepSlice:
         """Step ``step``'s window (``blocked`` and ``inside`` in ``dtype``).
 
-        Computed with the next ``block - 1`` steps' when not already: decoders run the steps
-        in order.
+        A :class:`StepSlice` while every item's window starts at ``max(step - W, 0)`` (up to
+        ``W`` steps past the shortest item's end: always, for items of one length), else a
+        :class:`StepWindow` of indices. The tables are computed with the next ``block - 1``
+        steps' when not already: decoders run the steps in order.
         """
         start = step - step % self.block
         if self._key is None or self._key[0] is not lengths or self._key[1] != start:
+            if self._key is None or self._key[0] is not lengths:
+                self._shortest = int(lengths.min())  # one host sync per sequence
             steps = torch.arange(start, start + self.block, device=lengths.device)
             self._windows = step_windows(steps, lengths, self.window, self.halo, max_len, dtype)
             self._key = (lengths, start)
         assert self._windows is not None
+        if step <= self._shortest - 1 + self.window:
+            first = max(step - self.window, 0)
+            width = min(2 * self.window + 1, max_len - first)
+            return StepSlice(first, width, self._windows.blocked[step - start, :, :width])
         return StepWindow(*(table[step - start] for table in self._windows))
