@@ -6,7 +6,8 @@ Cases: a 60-s clip at batch one (fp32), a 10-minute clip, 40 clips of 60 s in on
 int8 against fp32. The baseline (``seedway.py``) decodes the seed's way: one clip at a time,
 nn.LSTMCell as it is, attention over the whole clip masked with a window rebuilt on the host
 each step. It handles clips one after the other, so its throughput on many clips of one length
-is one clip per its single-clip time, measured here on one clip.
+is one clip per its single-clip time, measured here on one clip. Compared calls alternate, best
+of 2 or 3 rounds each (``seedway.interleaved``): the shared machine's speed drifts.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import platform
 
 import roma
 import torch
-from seedway import best_seconds, seed_way
+from seedway import best_seconds, interleaved, seed_way
 from torch import Tensor
 
 from cospeech.models import Tacotron2Gesture
@@ -51,8 +52,10 @@ def main() -> None:
         best_seconds(model, torch.randn(1, 50, 427))
 
     x = torch.randn(1, one, 427)
-    t_ours, y_ours = best_seconds(ours, x, repeat=2)
-    t_seed, y_seed = best_seconds(seed, x, repeat=2)
+    timed = interleaved(
+        {"ours": lambda: best_seconds(ours, x), "seed": lambda: best_seconds(seed, x)}, rounds=3
+    )
+    (t_ours, y_ours), (t_seed, y_seed) = timed["ours"], timed["seed"]
     print(f"\n1. one clip of {one} frames, batch of one, fp32")
     row("cospeech s", "seed way s", "ratio", "max diff")
     row(
@@ -77,7 +80,12 @@ def main() -> None:
     )
 
     batch = torch.randn(clips, one, 427)
-    t_batch, y_batch = best_seconds(ours, batch)
+    # The baseline's single clip timed between cospeech's batched calls, not minutes apart.
+    timed = interleaved(
+        {"batch": lambda: best_seconds(ours, batch), "seed": lambda: best_seconds(seed, x)},
+        rounds=2,
+    )
+    (t_batch, y_batch), t_seed = timed["batch"], min(t_seed, timed["seed"][0])
     _, y_first = best_seconds(ours, batch[:1])
     print(f"\n3. {clips} clips of {one} frames in one call (the baseline loops clips)")
     row("cospeech clips/s", "seed clips/s", "ratio", "item 0 vs alone")
@@ -88,7 +96,10 @@ def main() -> None:
         f"{(y_batch[:1] - y_first).abs().max():.1e}",
     )
 
-    t_int8, y_int8 = best_seconds(int8, x, repeat=2)
+    timed = interleaved(
+        {"int8": lambda: best_seconds(int8, x), "fp32": lambda: best_seconds(ours, x)}, rounds=3
+    )
+    (t_int8, y_int8), t_ours = timed["int8"], min(t_ours, timed["fp32"][0])
     mean_deg, max_deg = joint_angle_deviation(y_int8, y_ours)
     print(f"\n4. int8 dynamic quantisation, one clip of {one} frames, batch of one")
     row("int8 s", "fp32 s", "speed-up", "mean dev deg", "max dev deg")

@@ -10,6 +10,7 @@ so the outputs) are shared with the model measured against them.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import torch
 from torch import Tensor
@@ -97,3 +98,19 @@ def best_seconds(model: Tacotron2Gesture, inputs: Tensor, repeat: int = 1) -> tu
         best = min(best, time.perf_counter() - start)
     assert out is not None
     return best, out
+
+
+def interleaved(
+    calls: dict[str, Callable[[], tuple[float, Tensor]]], rounds: int
+) -> dict[str, tuple[float, Tensor]]:
+    """Each call's best time over ``rounds`` rounds, and its last output.
+
+    The calls alternate within a round (in reverse order every other round), so a drift in the
+    shared machine's speed reaches all of them alike instead of whichever ran last.
+    """
+    best: dict[str, tuple[float, Tensor]] = {}
+    for r in range(rounds):
+        for name in list(calls) if r % 2 == 0 else list(reversed(calls)):
+            seconds, out = calls[name]()
+            best[name] = (min(seconds, best.get(name, (float("inf"),))[0]), out)
+    return best
