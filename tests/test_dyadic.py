@@ -41,7 +41,8 @@ def test_the_dyadic_model_predicts_held_out_motion_from_the_interlocutor(trained
     One trained model against itself, so the outcome does not hang on where 600 free-running
     steps end up: comparing with a separately trained monadic model did (the same recipes gave
     dyadic/monadic validation losses of 0.235/0.393, 0.274/0.289 and 0.456/0.390 as nothing
-    but the order of floating-point sums changed).
+    but the order of floating-point sums changed; 0.185/0.286 and 0.297/0.262 at this corpus's
+    stronger coupling). This ratio was 0.55-0.80x over four trainings.
     """
     cli = trained[0]
     module = cli.model.eval()
