@@ -2,12 +2,14 @@
 
     python benchmarks/bench_generate.py [--quick]
 
-Cases: a 60-s clip at batch one (fp32), a 10-minute clip, 40 clips of 60 s in one call, and
-int8 against fp32. The baseline (``seedway.py``) decodes the seed's way: one clip at a time,
-nn.LSTMCell as it is, attention over the whole clip masked with a window rebuilt on the host
-each step. It handles clips one after the other, so its throughput on many clips of one length
-is one clip per its single-clip time, measured here on one clip. Compared calls alternate, best
-of 2 or 3 rounds each (``seedway.interleaved``): the shared machine's speed drifts.
+Cases: a 60-s clip at batch one (fp32), a 10-minute clip, 40 clips of 60 s in one call, int8
+against fp32, and a 1-s clip (an avatar's utterance) with the decoder's cells built once, as
+``Generator`` keeps them, against building them per call. The baseline (``seedway.py``)
+decodes the seed's way: one clip at a time, nn.LSTMCell as it is, attention over the whole
+clip masked with a window rebuilt on the host each step. It handles clips one after the other,
+so its throughput on many clips of one length is one clip per its single-clip time, measured
+here on one clip. Compared calls alternate, best of 2 to 7 rounds each
+(``seedway.interleaved``): the shared machine's speed drifts.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import platform
 
 import roma
 import torch
-from seedway import best_seconds, interleaved, seed_way
+from seedway import best_seconds, interleaved, seed_way, timed_generate
 from torch import Tensor
 
 from cospeech.models import Tacotron2Gesture
@@ -109,6 +111,27 @@ def main() -> None:
         f"{t_ours / t_int8:.2f}x",
         f"{mean_deg:.3f}",
         f"{max_deg:.2f}",
+    )
+
+    short = torch.randn(1, FPS, 427)
+    cells = ours.decoder.inference_cells(1)
+    timed = interleaved(
+        {
+            "once": lambda: timed_generate(ours, short, cells=cells),
+            "per call": lambda: timed_generate(ours, short),
+            "seed": lambda: best_seconds(seed, short),
+        },
+        rounds=7,
+    )
+    t_once, t_call, t_short_seed = (timed[k][0] for k in ("once", "per call", "seed"))
+    print(f"\n5. one clip of {FPS} frames (1 s), batch of one, fp32")
+    row("cells once ms", "per call ms", "seed way ms", "vs per call", "vs seed way")
+    row(
+        f"{1000 * t_once:.1f}",
+        f"{1000 * t_call:.1f}",
+        f"{1000 * t_short_seed:.1f}",
+        f"{t_call / t_once:.2f}x",
+        f"{t_short_seed / t_once:.2f}x",
     )
 
 

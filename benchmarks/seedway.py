@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any
 
 import torch
 from torch import Tensor
@@ -86,18 +87,20 @@ def seed_way(model: Tacotron2Gesture, fused_cells: bool = False) -> Tacotron2Ges
     return baseline
 
 
+def timed_generate(model: Tacotron2Gesture, inputs: Tensor, **options: Any) -> tuple[float, Tensor]:
+    """One free-running run's seconds and postnet output (dropout off, no alignments)."""
+    start = time.perf_counter()
+    out = model.generate(inputs, prenet_dropout=False, keep_alignments=False, **options).postnet
+    return time.perf_counter() - start, out
+
+
 def best_seconds(model: Tacotron2Gesture, inputs: Tensor, repeat: int = 1) -> tuple[float, Tensor]:
     """Best of ``repeat`` free-running runs, and the postnet output (dropout off, no alignments).
 
     The machine is shared: the minimum is the least disturbed run.
     """
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        out = model.generate(inputs, prenet_dropout=False, keep_alignments=False).postnet
-        best = min(best, time.perf_counter() - start)
-    assert out is not None
-    return best, out
+    runs = [timed_generate(model, inputs) for _ in range(repeat)]
+    return min(seconds for seconds, _ in runs), runs[-1][1]
 
 
 def interleaved(

@@ -79,6 +79,23 @@ def test_batched_generation_equals_one_at_a_time(trained, corpus):
         np.testing.assert_allclose(a.channels, b.channels, atol=1e-4)
 
 
+def test_a_generator_builds_its_cells_once_per_batch_size(trained, corpus, monkeypatch):
+    from cospeech.generate import GenerationInput
+
+    generator = Generator.from_checkpoint(trained, prenet_dropout=False, batch_size=2)
+    decoder = generator.model.decoder
+    built: list[int] = []
+    build = decoder.inference_cells
+    monkeypatch.setattr(decoder, "inference_cells", lambda n: built.append(n) or build(n))
+    wavs = sorted((corpus / "val" / "wav").glob("*.wav"))
+    items = [GenerationInput(w, speaker=0, name=f"c{k}") for k, w in enumerate([*wavs, wavs[0]])]
+    first = generator.generate_many(items)  # batches of 2 and 1
+    again = generator.generate_many(items)
+    assert sorted(built) == [1, 2]
+    for a, b in zip(first, again, strict=True):
+        np.testing.assert_array_equal(a.channels, b.channels)
+
+
 def test_a_loaded_clip_takes_the_speaker_of_its_input(trained, corpus):
     from cospeech.data.clip import Clip
     from cospeech.generate import GenerationInput

@@ -203,6 +203,9 @@ class Generator:
         self.prenet_dropout = prenet_dropout
         self.seed = seed
         self.batch_size = batch_size
+        # The decoder's fused cells by batch size, built once: building them copies the cells'
+        # weights, 60 ms a call at the preset's size (40% of generating a 1-s clip).
+        self._cells: dict[int, Any] = {}
         channels = model.decoder.out_dim
         if representation.dim != channels:
             raise CheckpointError(
@@ -347,6 +350,19 @@ class Generator:
         """Motion for many clips, decoded ``batch_size`` at a time in one padded batch."""
         return [motion for _, motion in self.iter_generate(list(items), progress)]
 
+    def cells(self, batch_size: int) -> Any:
+        """The decoder's inference cells for batches of ``batch_size``, built on first use.
+
+        The generator's model does not change, so the copy of the weights stays valid; a
+        folder's batches come in at most two sizes (full ones and the last).
+        """
+        if batch_size not in self._cells:
+            if len(self._cells) >= 2:
+                self._cells.pop(next(iter(self._cells)))
+            with torch.no_grad():
+                self._cells[batch_size] = self.model.decoder.inference_cells(batch_size)
+        return self._cells[batch_size]
+
     def iter_generate(
         self, items: Sequence[GenerationInput], progress: bool = False
     ) -> Iterable[tuple[GenerationInput, Motion]]:
@@ -367,6 +383,7 @@ class Generator:
                 prenet_dropout=self.prenet_dropout,
                 seed=self.seed,
                 keep_alignments=False,
+                cells=self.cells(len(chunk)),
             )
             values = out.postnet.float().cpu().numpy()
             for k, (item, clip) in enumerate(chunk):

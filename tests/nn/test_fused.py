@@ -7,6 +7,14 @@ from cospeech.models import Tacotron2Gesture
 from cospeech.nn.fused import FusedLSTMCell
 
 
+def small_model(seed: int) -> Tacotron2Gesture:
+    torch.manual_seed(seed)
+    return Tacotron2Gesture(
+        in_dim=10, out_dim=6, encoder_dim=16, prenet_dim=8, attention_rnn_dim=32,
+        decoder_rnn_dim=32, postnet_channels=8, inference_prenet_dropout=False,
+    ).eval()  # fmt: skip
+
+
 @pytest.mark.parametrize("batch", [1, 3])
 @pytest.mark.parametrize("built_for", [1, 3])
 def test_fused_cell_equals_lstm_cell(batch, built_for):
@@ -22,14 +30,24 @@ def test_fused_cell_equals_lstm_cell(batch, built_for):
 
 
 def test_generation_with_fused_cells_equals_the_autograd_path():
-    torch.manual_seed(1)
-    model = Tacotron2Gesture(
-        in_dim=10, out_dim=6, encoder_dim=16, prenet_dim=8, attention_rnn_dim=32,
-        decoder_rnn_dim=32, postnet_channels=8, inference_prenet_dropout=False,
-    ).eval()  # fmt: skip
+    model = small_model(1)
     inputs, lengths = torch.randn(2, 40, 10), torch.tensor([40, 25])
     fused = model.generate(inputs, lengths)  # no autograd: fused cells
     with torch.enable_grad():
         plain = model._run(inputs, lengths, None, False, 1.0, None, True)  # nn.LSTMCell
     torch.testing.assert_close(fused.postnet, plain.postnet.detach(), atol=1e-5, rtol=1e-5)
     torch.testing.assert_close(fused.alignments, plain.alignments.detach(), atol=1e-5, rtol=1e-5)
+
+
+def test_cells_built_once_serve_every_call_and_only_inference():
+    model = small_model(2)
+    cells = model.decoder.inference_cells(2)
+    assert cells is not None
+    for steps in (40, 7):  # two calls, other lengths, the same cells
+        inputs, lengths = torch.randn(2, steps, 10), torch.tensor([steps, steps - 3])
+        built = model.generate(inputs, lengths)
+        reused = model.generate(inputs, lengths, cells=cells)
+        assert torch.equal(built.postnet, reused.postnet)
+    targets = torch.randn(2, 7, 6)
+    with pytest.raises(ValueError, match="cells are for inference"):
+        model.decoder(torch.randn(2, 7, 16), lengths, targets, False, cells=cells)

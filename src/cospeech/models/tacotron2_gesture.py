@@ -10,6 +10,7 @@ from torch import Tensor, nn
 
 from cospeech.config import instantiate
 from cospeech.nn.attention import ATTENTIONS, Attention, LocalityConstrainedAttention, length_mask
+from cospeech.nn.fused import CellRun
 from cospeech.nn.tacotron2 import Decoder, Encoder, Postnet
 
 __all__ = ["GestureOutput", "Tacotron2Gesture"]
@@ -113,10 +114,18 @@ class Tacotron2Gesture(nn.Module):
         teacher_forcing: float,
         generator: torch.Generator | None,
         keep_alignments: bool,
+        cells: tuple[CellRun, CellRun] | None = None,
     ) -> GestureOutput:
         memory = self.encoder(inputs, lengths, prenet_dropout, generator)
         decoded, alignments = self.decoder(
-            memory, lengths, targets, prenet_dropout, teacher_forcing, generator, keep_alignments
+            memory,
+            lengths,
+            targets,
+            prenet_dropout,
+            teacher_forcing,
+            generator,
+            keep_alignments,
+            cells,
         )
         # Zeroed past each length before the postnet too: batched items equal items alone.
         valid = length_mask(lengths, inputs.shape[1])[..., None]
@@ -152,6 +161,7 @@ class Tacotron2Gesture(nn.Module):
         prenet_dropout: bool | None = None,
         seed: int | None = None,
         keep_alignments: bool = True,
+        cells: tuple[CellRun, CellRun] | None = None,
     ) -> GestureOutput:
         """Free-running generation for a padded batch, one output frame per input frame.
 
@@ -163,6 +173,9 @@ class Tacotron2Gesture(nn.Module):
             seed: Seed of the prenet dropout, for reproducible output.
             keep_alignments: Return the attention weights (``(B, T, T)``; turn off for very
                 long clips).
+            cells: The decoder's cells from ``decoder.inference_cells(B)``, built once for
+                many calls (default: built for this one; see
+                :meth:`~cospeech.nn.tacotron2.Decoder.forward`).
         """
         if lengths is None:
             lengths = torch.full(
@@ -172,4 +185,4 @@ class Tacotron2Gesture(nn.Module):
         generator = None
         if seed is not None:
             generator = torch.Generator(device=inputs.device).manual_seed(seed)
-        return self._run(inputs, lengths, None, dropout, 1.0, generator, keep_alignments)
+        return self._run(inputs, lengths, None, dropout, 1.0, generator, keep_alignments, cells)

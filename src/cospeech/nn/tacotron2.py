@@ -318,6 +318,7 @@ class Decoder(nn.Module):
         teacher_forcing: float = 1.0,
         generator: torch.Generator | None = None,
         keep_alignments: bool = True,
+        cells: tuple[CellRun, CellRun] | None = None,
     ) -> tuple[Tensor, Tensor | None]:
         """Runs ``memory.shape[1]`` steps, teacher-forced from ``targets`` or free-running.
 
@@ -330,18 +331,28 @@ class Decoder(nn.Module):
                 output (scheduled sampling below 1; ignored without targets).
             generator: Random source for prenet dropout and scheduled sampling.
             keep_alignments: Return the ``(B, T, T)`` attention weights.
+            cells: Without autograd, the cells to run, from :meth:`inference_cells` (default:
+                built for this call). Building them copies the cells' weights (about 60 ms at
+                the preset's size on 2 cores), so callers generating many short clips build
+                them once; they are a copy: rebuild after the weights change.
 
         Returns:
             ``(outputs (B, T, out_dim), alignments (B, T, T) or None)``.
+
+        Raises:
+            ValueError: ``cells`` given with autograd on (training builds its own).
         """
         batch, steps = memory.shape[:2]
         processed = self.attention.process_memory(memory)
         state = self.init_state(memory, lengths)
         go = memory.new_zeros(batch, self.out_dim)
         training = torch.is_grad_enabled()  # autograd on: the training cells, no buffer
-        cells: tuple[CellRun, CellRun] | None = (
-            self.training_cells(steps, batch) if training else self.inference_cells(batch)
-        )
+        if training and cells is not None:
+            raise ValueError("cells are for inference: with autograd on, training builds its own")
+        if training:
+            cells = self.training_cells(steps, batch)
+        elif cells is None:
+            cells = self.inference_cells(batch)
         project = (lambda frame: frame) if cells is None else cells[0].project
         if targets is not None:
             # Frames fed to steps 0..T-1: the go frame, then the targets shifted by one; their
