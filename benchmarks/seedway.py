@@ -111,9 +111,10 @@ def interleaved(
     The calls alternate within a round (in reverse order every other round), so a drift in the
     shared machine's speed reaches all of them alike instead of whichever ran last.
     """
-    best: dict[str, tuple[float, Tensor]] = {}
+    times: dict[str, list[float]] = {name: [] for name in calls}
+    outputs: dict[str, Tensor] = {}
     for r in range(rounds):
         for name in list(calls) if r % 2 == 0 else list(reversed(calls)):
-            seconds, out = calls[name]()
-            best[name] = (min(seconds, best.get(name, (float("inf"),))[0]), out)
-    return best
+            seconds, outputs[name] = calls[name]()
+            times[name].append(seconds)
+    return {name: (min(times[name]), outputs[name]) for name in calls}

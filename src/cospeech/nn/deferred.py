@@ -188,23 +188,28 @@ def _accumulator(accumulator: list[Tensor], like: Tensor, shape: torch.Size) -> 
 
 
 class _RowsStep(torch.autograd.Function):
-    """Rows of the flattened source, adding their gradient into the shared accumulator."""
+    """Rows of the ``(B * T, F)`` flattened source, their gradient added into the accumulator."""
 
     @staticmethod
     def forward(
-        ctx: Any, source: Tensor, token: Tensor, rows: Tensor, accumulator: list[Tensor]
+        ctx: Any,
+        flat: Tensor,
+        token: Tensor,
+        rows: Tensor,
+        accumulator: list[Tensor],
+        shape: torch.Size,
     ) -> Tensor:
         ctx.save_for_backward(rows)
         ctx.accumulator = accumulator
-        ctx.shape = source.shape
-        return source.reshape(-1, source.shape[-1]).index_select(0, rows)
+        ctx.shape = shape
+        return flat.index_select(0, rows)
 
     @staticmethod
     def backward(ctx: Any, grad: Tensor) -> tuple[Tensor | None, ...]:
         (rows,) = ctx.saved_tensors
         total = _accumulator(ctx.accumulator, grad, ctx.shape)
         total.view(-1, total.shape[-1]).index_add_(0, rows, grad)
-        return None, grad.new_zeros(()), None, None
+        return None, grad.new_zeros(()), None, None, None
 
 
 class _FramesStep(torch.autograd.Function):
@@ -242,6 +247,7 @@ class DeferredRows:
     def __init__(self, source: Tensor) -> None:
         self.source = source
         self._detached = source.detach()
+        self._flat = self._detached.reshape(-1, source.shape[-1])  # a view, made once
         self._accumulator: list[Tensor] = []
         self._token: Tensor | None = None
         if torch.is_grad_enabled() and source.requires_grad:
@@ -252,15 +258,15 @@ class DeferredRows:
     def __call__(self, rows: Tensor) -> Tensor:
         """``(R,)`` rows of the source flattened to ``(B * T, F)`` -> ``(R, F)``."""
         if self._token is None:
-            return self.source.reshape(-1, self.source.shape[-1]).index_select(0, rows)
+            return self._flat.index_select(0, rows)
         return _RowsStep.apply(  # type: ignore[no-untyped-call]
-            self._detached, self._token, rows, self._accumulator
+            self._flat, self._token, rows, self._accumulator, self.source.shape
         )
 
     def frames(self, start: int, width: int) -> Tensor:
         """``source[:, start : start + width]``: ``(B, width, F)``, a view of the source."""
         if self._token is None:
-            return self.source.narrow(1, start, width)
+            return self._detached.narrow(1, start, width)
         return _FramesStep.apply(  # type: ignore[no-untyped-call]
             self._detached, self._token, start, width, self._accumulator
         )

@@ -9,12 +9,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
-from cospeech.nn.attention.window import (
-    StepSlice,
-    WindowedMemory,
-    WindowSource,
-    window_bounds,
-)
+from cospeech.nn.attention.window import WindowedMemory, WindowSource, window_bounds
 from cospeech.nn.deferred import DeferredRows
 
 __all__ = [
@@ -178,31 +173,10 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
     ) -> tuple[Tensor, Tensor, AttentionState]:
         batch, max_len = state.weights.shape
         at = processed_memory.at(step, lengths, max_len, state.weights.dtype)
-        if isinstance(at, StepSlice):
-            # The same window for every item: slices, and zero padding beyond the edges.
-            start, width = at.start, at.width
-            lo, hi = start - self.halo, start + width + self.halo
-            around = torch.stack(
-                [state.weights[:, max(lo, 0) : hi], state.cumulative[:, max(lo, 0) : hi]], 1
-            )
-            if lo < 0 or hi > max_len:
-                around = F.pad(around, (max(-lo, 0), max(hi - max_len, 0)))
-            keys = processed_memory.keys.frames(start, width)
-            values = processed_memory.values.frames(start, width)
-        else:
-            width = at.frames.shape[1]
-            around = (
-                torch.stack(
-                    [state.weights.gather(1, at.halo), state.cumulative.gather(1, at.halo)], 1
-                )
-                * at.inside
-            )  # (B, 2, width + 2 * halo), zero beyond the edges
-            # index_select on the flattened batch: several times faster than a gather with an
-            # index expanded over the feature dimension (8 vs 50 us at 61 x 512).
-            keys = processed_memory.keys(at.rows).view(batch, width, -1)
-            values = processed_memory.values(at.rows).view(batch, width, -1)
+        keys, values = at.read(processed_memory.keys), at.read(processed_memory.values)
         # Each window frame's patch of previous and cumulative weights: (B, width, 2 * K).
-        patches = around.unfold(2, 2 * self.halo + 1, 1).transpose(1, 2).reshape(batch, width, -1)
+        patches = at.around(state.weights, state.cumulative).unfold(2, 2 * self.halo + 1, 1)
+        patches = patches.transpose(1, 2).reshape(*keys.shape[:2], -1)
         kernel = processed_memory.kernel
         hidden = torch.baddbmm(keys, patches, kernel.expand(batch, *kernel.shape))
         hidden = hidden + self.query(query)[:, None, :]
@@ -210,8 +184,5 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         energies = torch.matmul(torch.tanh(hidden), self.v.weight[0]) + at.blocked
         window_weights = F.softmax(energies, dim=1)
         context = torch.bmm(window_weights[:, None, :], values).squeeze(1)
-        if isinstance(at, StepSlice):
-            weights = F.pad(window_weights, (at.start, max_len - at.start - width))
-        else:
-            weights = memory.new_zeros(batch, max_len).scatter_add(1, at.frames, window_weights)
+        weights = at.spread(window_weights, max_len)
         return context, weights, AttentionState(weights, state.cumulative + weights)

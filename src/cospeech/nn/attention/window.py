@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple, Protocol
 
 import torch
+import torch.nn.functional as F
 from torch import Tensor
 
 __all__ = [
@@ -44,6 +45,23 @@ class StepWindow(NamedTuple):
     blocked: Tensor
     halo: Tensor
     inside: Tensor
+
+    def around(self, weights: Tensor, cumulative: Tensor) -> Tensor:
+        """``(B, 2, width + 2 * halo)`` both ``(B, T_in)`` around the window, 0 beyond the edges."""
+        return torch.stack([weights.gather(1, self.halo), cumulative.gather(1, self.halo)], 1) * (
+            self.inside
+        )
+
+    def read(self, source: WindowSource) -> Tensor:
+        """``(B, width, F)``: the window's frames of ``source``."""
+        # index_select on the flattened batch: several times faster than a gather with an
+        # index expanded over the feature dimension (8 vs 50 us at 61 x 512).
+        return source(self.rows).view(*self.frames.shape, -1)
+
+    def spread(self, window_weights: Tensor, max_len: int) -> Tensor:
+        """``(B, width)`` -> ``(B, T_in)``, zero outside the window."""
+        full = window_weights.new_zeros(window_weights.shape[0], max_len)
+        return full.scatter_add(1, self.frames, window_weights)
 
 
 def window_bounds(steps: Tensor, lengths: Tensor, window: int) -> tuple[Tensor, Tensor]:
@@ -83,11 +101,29 @@ class StepSlice(NamedTuple):
         start: The window's first frame (``max(t - W, 0)`` for every item).
         width: Its frames, ``min(2 W + 1, T_in - start)``.
         blocked: ``(B, width)`` 0 on the allowed frames, -inf past each item's window end.
+        halo: Frames the location kernel reaches each side.
     """
 
     start: int
     width: int
     blocked: Tensor
+    halo: int
+
+    def around(self, weights: Tensor, cumulative: Tensor) -> Tensor:
+        """``(B, 2, width + 2 * halo)`` both ``(B, T_in)`` around the window, 0 beyond the edges."""
+        lo, hi = self.start - self.halo, self.start + self.width + self.halo
+        around = torch.stack([weights[:, max(lo, 0) : hi], cumulative[:, max(lo, 0) : hi]], 1)
+        if lo < 0 or hi > weights.shape[1]:
+            around = F.pad(around, (max(-lo, 0), max(hi - weights.shape[1], 0)))
+        return around
+
+    def read(self, source: WindowSource) -> Tensor:
+        """``(B, width, F)``: the window's frames of ``source``, a view."""
+        return source.frames(self.start, self.width)
+
+    def spread(self, window_weights: Tensor, max_len: int) -> Tensor:
+        """``(B, width)`` -> ``(B, T_in)``, zero outside the window."""
+        return F.pad(window_weights, (self.start, max_len - self.start - self.width))
 
 
 class WindowSource(Protocol):
@@ -139,9 +175,10 @@ class WindowedMemory:
         steps' when not already: decoders run the steps in order.
         """
         start = step - step % self.block
-        if self._key is None or self._key[0] is not lengths or self._key[1] != start:
-            if self._key is None or self._key[0] is not lengths:
-                self._shortest = int(lengths.min())  # one host sync per sequence
+        sequence = self._key is None or self._key[0] is not lengths
+        if sequence:
+            self._shortest = int(lengths.min())  # one host sync per sequence
+        if sequence or self._key is None or self._key[1] != start:
             steps = torch.arange(start, start + self.block, device=lengths.device)
             self._windows = step_windows(steps, lengths, self.window, self.halo, max_len, dtype)
             self._key = (lengths, start)
@@ -149,5 +186,6 @@ class WindowedMemory:
         if step <= self._shortest - 1 + self.window:
             first = max(step - self.window, 0)
             width = min(2 * self.window + 1, max_len - first)
-            return StepSlice(first, width, self._windows.blocked[step - start, :, :width])
+            blocked = self._windows.blocked[step - start, :, :width]
+            return StepSlice(first, width, blocked, self.halo)
         return StepWindow(*(table[step - start] for table in self._windows))
