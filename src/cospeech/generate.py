@@ -43,7 +43,7 @@ from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.models import Tacotron2Gesture
 from cospeech.motion import Motion, MotionRepresentation
 from cospeech.motion.postprocess import savgol_smooth
-from cospeech.nn.fused import CellRun
+from cospeech.nn.fused import InferenceCell
 from cospeech.nn.quantize import quantize as quantize_model
 from cospeech.registry import registered_only
 
@@ -206,7 +206,7 @@ class Generator:
         self.batch_size = batch_size
         # The decoder's fused cells by batch size, built once: building them copies the cells'
         # weights, 60 ms a call at the preset's size (40% of generating a 1-s clip).
-        self._cells: dict[int, tuple[CellRun, CellRun] | None] = {}
+        self._cells: dict[int, tuple[InferenceCell, InferenceCell] | None] = {}
         channels = model.decoder.out_dim
         if representation.dim != channels:
             raise CheckpointError(
@@ -351,7 +351,7 @@ class Generator:
         """Motion for many clips, decoded ``batch_size`` at a time in one padded batch."""
         return [motion for _, motion in self.iter_generate(list(items), progress)]
 
-    def cells(self, batch_size: int) -> tuple[CellRun, CellRun] | None:
+    def cells(self, batch_size: int) -> tuple[InferenceCell, InferenceCell] | None:
         """The decoder's inference cells for batches of ``batch_size``, built on first use.
 
         The generator's model does not change, so the copy of the weights stays valid; a

@@ -10,7 +10,7 @@ from torch import Tensor, nn
 
 from cospeech.config import instantiate
 from cospeech.nn.attention import ATTENTIONS, Attention, LocalityConstrainedAttention, length_mask
-from cospeech.nn.fused import CellRun
+from cospeech.nn.fused import InferenceCell
 from cospeech.nn.tacotron2 import Decoder, Encoder, Postnet
 
 __all__ = ["GestureOutput", "Tacotron2Gesture"]
@@ -114,7 +114,7 @@ class Tacotron2Gesture(nn.Module):
         teacher_forcing: float,
         generator: torch.Generator | None,
         keep_alignments: bool,
-        cells: tuple[CellRun, CellRun] | None = None,
+        cells: tuple[InferenceCell, InferenceCell] | None = None,
     ) -> GestureOutput:
         memory = self.encoder(inputs, lengths, prenet_dropout, generator)
         decoded, alignments = self.decoder(
@@ -161,7 +161,7 @@ class Tacotron2Gesture(nn.Module):
         prenet_dropout: bool | None = None,
         seed: int | None = None,
         keep_alignments: bool = True,
-        cells: tuple[CellRun, CellRun] | None = None,
+        cells: tuple[InferenceCell, InferenceCell] | None = None,
     ) -> GestureOutput:
         """Free-running generation for a padded batch, one output frame per input frame.
 

@@ -23,6 +23,8 @@ __all__ = [
     "CellRun",
     "Fusable",
     "FusedLSTMCell",
+    "GateBuffer",
+    "InferenceCell",
     "concatenated",
     "fused_run",
     "ifog",
@@ -46,6 +48,52 @@ class CellRun(Protocol):
     ) -> tuple[Tensor, Tensor]:
         """``(h, c)`` after one step on the concatenated ``inputs``."""
         ...
+
+
+class InferenceCell(CellRun, Protocol):
+    """A :class:`CellRun` that can also step in place, into buffers allocated once per sequence.
+
+    The decoder's free run (:mod:`cospeech.nn.free_run`) uses :meth:`advance`: at batch one a
+    step's small operations cost as much as their arithmetic, and allocating and viewing their
+    results is a good part of that.
+    """
+
+    def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
+        """One step: ``c`` updated in place, the new hidden state written into ``h``.
+
+        Args:
+            x: ``(B, K)`` the concatenated input and previous hidden state (``h`` may be a
+                view of its last columns: ``x`` is read before ``h`` is written).
+            c: ``(B, H)`` the cell state.
+            h: ``(B, H)`` where the new hidden state goes.
+            gates: The sequence's gate buffer for this cell.
+        """
+        ...
+
+
+class GateBuffer:
+    """An LSTM cell's pre-activation gates ``(B, 4H)`` in :func:`ifog` order, with their views.
+
+    Allocated once per sequence, so a step's gate arithmetic makes no tensors: the same
+    operations as :func:`ifog_gates` (bitwise the same results), written in place.
+
+    Args:
+        batch: ``B``; hidden: ``H``; like: a tensor of the dtype and device to use.
+    """
+
+    def __init__(self, batch: int, hidden: int, like: Tensor) -> None:
+        self.all = like.new_empty(batch, 4 * hidden)
+        self.sigmoid, self.g = self.all[:, : 3 * hidden], self.all[:, 3 * hidden :]
+        self.i, self.f, self.o = self.sigmoid.chunk(3, 1)
+        self.scratch = like.new_empty(batch, hidden)
+
+    def finish(self, c: Tensor, h: Tensor) -> None:
+        """From the pre-activations in :attr:`all`: ``c`` updated in place, the new h into ``h``."""
+        torch.sigmoid(self.sigmoid, out=self.sigmoid)
+        torch.tanh(self.g, out=self.g)
+        c.mul_(self.f).addcmul_(self.i, self.g)
+        torch.tanh(c, out=self.scratch)
+        torch.mul(self.o, self.scratch, out=h)
 
 
 def lstm_gates(gates: Tensor, c: Tensor) -> tuple[Tensor, Tensor]:
@@ -122,17 +170,22 @@ class FusedLSTMCell:
         h, c = state
         return ifog_gates(self.product(torch.cat([*inputs, h], -1)), c)
 
+    def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
+        """One step in place (:meth:`InferenceCell.advance`)."""
+        self.product(x, out=gates.all)
+        gates.finish(c, h)
+
 
 @runtime_checkable
 class Fusable(Protocol):
     """A cell module that runs its own way at inference (e.g. an int8 cell)."""
 
-    def fused(self, batch_size: int) -> CellRun:
+    def fused(self, batch_size: int) -> InferenceCell:
         """Its run for a sequence of ``batch_size`` rows."""
         ...
 
 
-def fused_run(cell: nn.Module, batch_size: int = 1) -> CellRun | None:
+def fused_run(cell: nn.Module, batch_size: int = 1) -> InferenceCell | None:
     """How inference runs ``cell``: fused if it is a float ``nn.LSTMCell`` or :class:`Fusable`.
 
     None for any other cell: the decoder then calls the module itself.

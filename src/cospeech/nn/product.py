@@ -99,15 +99,23 @@ class FixedProduct:
             return "onednn"
         return "left"
 
-    def __call__(self, x: Tensor) -> Tensor:
-        """``(M, K)`` -> ``(M, N)``, in the weight's dtype."""
+    def __call__(self, x: Tensor, out: Tensor | None = None) -> Tensor:
+        """``(M, K)`` -> ``(M, N)``, in the weight's dtype.
+
+        ``out`` ``(M, N)``: where to write it (returned); the ``"transposed"`` layout writes
+        there directly, the others copy.
+        """
         x = x.to(self.weight.dtype)
-        if self.kind == "onednn":
-            return torch.ops.mkldnn._linear_pointwise(x, self.weight, self.bias, "none", [], "")
-        if self.kind == "transposed":
+        if self.kind == "transposed" and out is not None:
             if self.bias is None:
-                return x @ self.weight
-            return torch.addmm(self.bias, x, self.weight)
-        if self.bias is None:
-            return (self.weight @ x.t()).t()
-        return torch.addmm(self.bias, self.weight, x.t()).t()
+                return torch.mm(x, self.weight, out=out)
+            return torch.addmm(self.bias, x, self.weight, out=out)
+        if self.kind == "onednn":
+            y = torch.ops.mkldnn._linear_pointwise(x, self.weight, self.bias, "none", [], "")
+        elif self.kind == "transposed":
+            y = x @ self.weight if self.bias is None else torch.addmm(self.bias, x, self.weight)
+        elif self.bias is None:
+            y = (self.weight @ x.t()).t()
+        else:
+            y = torch.addmm(self.bias, self.weight, x.t()).t()
+        return y if out is None else out.copy_(y)

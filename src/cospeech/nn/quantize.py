@@ -23,7 +23,7 @@ import torch
 from torch import Tensor, nn
 from torch.ao.nn.quantized import dynamic as nnqd
 
-from cospeech.nn.fused import CellRun, concatenated, ifog, ifog_gates
+from cospeech.nn.fused import GateBuffer, InferenceCell, concatenated, ifog, ifog_gates
 
 __all__ = ["QUANTIZATIONS", "Int8LSTMCell", "quantize"]
 
@@ -83,13 +83,13 @@ class Int8LSTMCell(nn.Module):
         h, c = state
         return ifog_gates(self.gates(torch.cat([*inputs, h], -1)), c)
 
-    def fused(self, batch_size: int) -> CellRun:
+    def fused(self, batch_size: int) -> InferenceCell:
         """Itself, run step by step (any batch size)."""
         return _Int8Run(self)
 
 
 class _Int8Run:
-    """:class:`Int8LSTMCell` as a :class:`~cospeech.nn.fused.CellRun`."""
+    """:class:`Int8LSTMCell` as a :class:`~cospeech.nn.fused.InferenceCell`."""
 
     def __init__(self, cell: Int8LSTMCell) -> None:
         self.cell = cell
@@ -101,6 +101,11 @@ class _Int8Run:
         self, inputs: Sequence[Tensor], state: tuple[Tensor, Tensor]
     ) -> tuple[Tensor, Tensor]:
         return self.cell.step(inputs, state)
+
+    def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
+        # The quantised product makes its own output (no out= variant): one copy.
+        gates.all.copy_(self.cell.gates(x))
+        gates.finish(c, h)
 
 
 def quantize(model: M, mode: str = "int8") -> M:

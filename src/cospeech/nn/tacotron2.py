@@ -17,7 +17,8 @@ from torch import Tensor, nn
 
 from cospeech.nn.attention.base import Attention, AttentionState, length_mask
 from cospeech.nn.deferred import DeferredLSTMCell
-from cospeech.nn.fused import CellRun, fused_run
+from cospeech.nn.free_run import free_run
+from cospeech.nn.fused import CellRun, InferenceCell, fused_run
 
 __all__ = ["Decoder", "DecoderState", "Encoder", "PaddingMasked", "Postnet", "Prenet"]
 
@@ -232,7 +233,7 @@ class Decoder(nn.Module):
             self.attention.init_state(memory, lengths),
         )
 
-    def inference_cells(self, batch_size: int = 1) -> tuple[CellRun, CellRun] | None:
+    def inference_cells(self, batch_size: int = 1) -> tuple[InferenceCell, InferenceCell] | None:
         """The cells as inference runs them: fused, or None to call the cell modules.
 
         Fused: one product per cell and step (:func:`cospeech.nn.fused.fused_run`; the int8
@@ -318,9 +319,38 @@ class Decoder(nn.Module):
         teacher_forcing: float = 1.0,
         generator: torch.Generator | None = None,
         keep_alignments: bool = True,
-        cells: tuple[CellRun, CellRun] | None = None,
+        cells: tuple[InferenceCell, InferenceCell] | None = None,
     ) -> tuple[Tensor, Tensor | None]:
         """Runs ``memory.shape[1]`` steps, teacher-forced from ``targets`` or free-running.
+
+        Free-running in eval mode without autograd (generation), with cells that step in
+        place, it is :func:`cospeech.nn.free_run.free_run`: the same outputs, every step's
+        tensors allocated once. Otherwise :meth:`stepwise`. Arguments as :meth:`stepwise`'s.
+        """
+        if targets is None and not self.training and not torch.is_grad_enabled():
+            if cells is None:
+                cells = self.inference_cells(memory.shape[0])
+            if cells is not None:
+                return free_run(
+                    self, memory, lengths, prenet_dropout, generator, keep_alignments, cells
+                )
+        return self.stepwise(
+            memory, lengths, targets, prenet_dropout, teacher_forcing, generator, keep_alignments,
+            cells,
+        )  # fmt: skip
+
+    def stepwise(
+        self,
+        memory: Tensor,
+        lengths: Tensor,
+        targets: Tensor | None,
+        prenet_dropout: bool,
+        teacher_forcing: float = 1.0,
+        generator: torch.Generator | None = None,
+        keep_alignments: bool = True,
+        cells: tuple[CellRun, CellRun] | None = None,
+    ) -> tuple[Tensor, Tensor | None]:
+        """Runs ``memory.shape[1]`` calls of :meth:`step`, teacher-forced or free-running.
 
         Args:
             memory: ``(B, T, D)`` encoder outputs.

@@ -8,6 +8,7 @@ from typing import Any, NamedTuple
 import torch
 from torch import Tensor, nn
 
+from cospeech.nn.attention.run import AttentionRun, StepwiseRun
 from cospeech.registry import Registry
 
 __all__ = ["ATTENTIONS", "Attention", "AttentionState", "length_mask"]
@@ -37,8 +38,9 @@ class Attention(nn.Module, ABC):
 
     Parameters are the only tensors kept on the module: the state goes in and out of
     :meth:`forward`. Call :meth:`process_memory` once per sequence and :meth:`init_state` once,
-    then :meth:`forward` at every step. Weights sum to 1 over the positions a variant allows
-    and are 0 elsewhere (always 0 on padding); an item of a padded batch gets what it gets alone.
+    then :meth:`forward` at every step (or, for inference, :meth:`inference_run` once). Weights
+    sum to 1 over the positions a variant allows and are 0 elsewhere (always 0 on padding); an
+    item of a padded batch gets what it gets alone.
     """
 
     def process_memory(self, memory: Tensor) -> Any:
@@ -52,6 +54,18 @@ class Attention(nn.Module, ABC):
         """The state before the first step (zero weights)."""
         zeros = memory.new_zeros(memory.shape[:2])
         return AttentionState(zeros, zeros)
+
+    def inference_run(self, memory: Tensor, lengths: Tensor) -> AttentionRun:
+        """This attention over one sequence as free-running inference steps it (no autograd).
+
+        The default calls :meth:`forward` step by step; a variant may override it with a run
+        that writes into buffers allocated once. It must give :meth:`forward`'s results.
+
+        Args:
+            memory: ``(B, T_in, D)`` encoder outputs.
+            lengths: ``(B,)`` valid frames.
+        """
+        return StepwiseRun(self, memory, lengths)
 
     @abstractmethod
     def forward(

@@ -9,6 +9,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
+from cospeech.nn.attention.sliding import SlidingWindowRun
 from cospeech.nn.attention.window import WindowedMemory, WindowSource, window_bounds
 from cospeech.nn.deferred import DeferredRows
 
@@ -139,6 +140,10 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
     def windowed(self, keys: WindowSource, values: WindowSource) -> WindowedMemory:
         """A sequence's :class:`WindowedMemory` over its ``keys`` and ``values`` sources."""
         return WindowedMemory(keys, values, self.location_kernel(), self.window, self.halo)
+
+    def inference_run(self, memory: Tensor, lengths: Tensor) -> SlidingWindowRun:
+        """The window slid along buffers allocated once per sequence (no autograd)."""
+        return SlidingWindowRun(self, memory, lengths)
 
     def location_kernel(self) -> Tensor:
         """``(2 * kernel_size, A)``: the location convolution then its dense layer, one matrix.

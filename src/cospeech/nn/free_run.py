@@ -1,0 +1,79 @@
+"""The decoder's free run at inference: every step's tensors allocated once per sequence.
+
+Generation at batch one is bound by the cells' weights streaming through the caches and, for
+the rest, by some fifty small operations per step, each costing about as much in overhead
+(allocating its result, viewing its inputs) as in arithmetic. Here a step makes almost no
+tensors: one row per item holds every cell's input, laid out so that each cell reads a slice of
+it and writes its new hidden state where the next reader expects it; the cells' gates
+(:class:`~cospeech.nn.fused.GateBuffer`) and the attention's state
+(:meth:`~cospeech.nn.attention.Attention.inference_run`) live in buffers of their own. The
+outputs are :meth:`~cospeech.nn.tacotron2.Decoder.stepwise`'s (``tests/nn/test_free_run.py``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch
+from torch import Tensor
+
+from cospeech.nn.fused import GateBuffer, InferenceCell
+
+if TYPE_CHECKING:
+    from cospeech.nn.tacotron2 import Decoder
+
+__all__ = ["free_run"]
+
+
+def free_run(
+    decoder: Decoder,
+    memory: Tensor,
+    lengths: Tensor,
+    prenet_dropout: bool,
+    generator: torch.Generator | None,
+    keep_alignments: bool,
+    cells: tuple[InferenceCell, InferenceCell],
+) -> tuple[Tensor, Tensor | None]:
+    """``memory.shape[1]`` free-running steps of an eval-mode ``decoder``, without autograd.
+
+    Args:
+        decoder: The decoder (its dropout on the cells' states, a training thing, is off).
+        memory: ``(B, T, D)`` encoder outputs.
+        lengths: ``(B,)`` valid frames.
+        prenet_dropout: Apply the prenet's dropout.
+        generator: Its random source.
+        keep_alignments: Return the attention weights.
+        cells: :meth:`~cospeech.nn.tacotron2.Decoder.inference_cells`.
+
+    Returns:
+        ``(outputs (B, T, out_dim), alignments (B, T, T) or None)``.
+    """
+    batch, steps, dim = memory.shape
+    attention_size = decoder.attention_rnn.hidden_size
+    decoder_size = decoder.decoder_rnn.hidden_size
+    frame_size = decoder.attention_rnn.input_size - dim
+    # [prenet frame | previous context | attention h | context | decoder h]: the attention
+    # cell reads the first three, the decoder cell the last three.
+    row = memory.new_zeros(batch, frame_size + 2 * dim + attention_size + decoder_size)
+    attention_input, decoder_input = row[:, : -dim - decoder_size], row[:, frame_size + dim :]
+    frame = row[:, :frame_size]
+    previous_context = row[:, frame_size : frame_size + dim]
+    query = row[:, frame_size + dim : frame_size + dim + attention_size]
+    context = row[:, -dim - decoder_size : -decoder_size]
+    hidden = row[:, -decoder_size:]
+    attention_cell = memory.new_zeros(batch, attention_size)
+    decoder_cell = memory.new_zeros(batch, decoder_size)
+    gates = GateBuffer(batch, attention_size, memory), GateBuffer(batch, decoder_size, memory)
+    attention = decoder.attention.inference_run(memory, lengths)
+    outputs = memory.new_empty(batch, steps, decoder.out_dim)
+    alignments = memory.new_zeros(batch, steps, steps) if keep_alignments else None
+    previous = memory.new_zeros(batch, decoder.out_dim)  # the go frame
+    for t in range(steps):
+        frame.copy_(decoder.prenet(previous, prenet_dropout, generator))
+        cells[0].advance(attention_input, attention_cell, query, gates[0])
+        attention(query, t, context, None if alignments is None else alignments[:, t])
+        cells[1].advance(decoder_input, decoder_cell, hidden, gates[1])
+        previous = decoder.projection(torch.cat([hidden, context], -1))
+        outputs[:, t] = previous
+        previous_context.copy_(context)
+    return outputs, alignments
