@@ -83,17 +83,33 @@ class GateBuffer:
 
     def __init__(self, batch: int, hidden: int, like: Tensor) -> None:
         self.all = like.new_empty(batch, 4 * hidden)
-        self.sigmoid, self.g = self.all[:, : 3 * hidden], self.all[:, 3 * hidden :]
-        self.i, self.f, self.o = self.sigmoid.chunk(3, 1)
+        self.views = self.split(self.all)
         self.scratch = like.new_empty(batch, hidden)
 
-    def finish(self, c: Tensor, h: Tensor) -> None:
-        """From the pre-activations in :attr:`all`: ``c`` updated in place, the new h into ``h``."""
-        torch.sigmoid(self.sigmoid, out=self.sigmoid)
-        torch.tanh(self.g, out=self.g)
-        c.mul_(self.f).addcmul_(self.i, self.g)
+    @staticmethod
+    def split(gates: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor, Tensor]:
+        """``(sigmoid gates, i, f, o, g)`` views of ``(B, 4H)`` gates in :func:`ifog` order."""
+        hidden = gates.shape[1] // 4
+        sigmoid = gates[:, : 3 * hidden]
+        i, f, o = sigmoid.chunk(3, 1)
+        return sigmoid, i, f, o, gates[:, 3 * hidden :]
+
+    def finish(self, c: Tensor, h: Tensor, gates: Tensor | None = None) -> None:
+        """``c`` updated in place and the new h written into ``h``, from the pre-activations.
+
+        Args:
+            c: ``(B, H)`` the cell state.
+            h: ``(B, H)`` where the new hidden state goes.
+            gates: ``(B, 4H)`` pre-activations (overwritten), or None for those in :attr:`all`.
+                A product that cannot write into :attr:`all` hands its own output here rather
+                than copying it (a 40 x 4096 copy is about 50 us).
+        """
+        sigmoid, i, f, o, g = self.views if gates is None else self.split(gates)
+        torch.sigmoid(sigmoid, out=sigmoid)
+        torch.tanh(g, out=g)
+        c.mul_(f).addcmul_(i, g)
         torch.tanh(c, out=self.scratch)
-        torch.mul(self.o, self.scratch, out=h)
+        torch.mul(o, self.scratch, out=h)
 
 
 def lstm_gates(gates: Tensor, c: Tensor) -> tuple[Tensor, Tensor]:
@@ -172,8 +188,11 @@ class FusedLSTMCell:
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
         """One step in place (:meth:`InferenceCell.advance`)."""
-        self.product(x, out=gates.all)
-        gates.finish(c, h)
+        if self.product.kind == "transposed":  # the one layout that writes into a buffer
+            self.product(x, out=gates.all)
+            gates.finish(c, h)
+        else:
+            gates.finish(c, h, self.product(x))
 
 
 @runtime_checkable

@@ -103,9 +103,7 @@ class _Int8Run:
         return self.cell.step(inputs, state)
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
-        # The quantised product makes its own output (no out= variant): one copy.
-        gates.all.copy_(self.cell.gates(x))
-        gates.finish(c, h)
+        gates.finish(c, h, self.cell.gates(x))  # the quantised product makes its own output
 
 
 def quantize(model: M, mode: str = "int8") -> M:

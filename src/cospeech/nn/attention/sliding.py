@@ -64,6 +64,7 @@ class SlidingWindowRun:
         self.energies = memory.new_empty(batch, width)
         self.window_weights = memory.new_empty(batch, width)
         self.query = memory.new_empty(batch, self.keys.shape[-1])
+        self.context = memory.new_empty(batch, memory.shape[2])
         self.shortest = int(lengths.min())  # one host sync per sequence, none per step
         self.uniform = self.shortest == max_len
         self.last_valid = (lengths - 1)[:, None]
@@ -96,7 +97,11 @@ class SlidingWindowRun:
             beyond = (self.positions[:width] + first) > self.last_valid
             energies.masked_fill_(beyond, -torch.inf)
         torch.softmax(energies, 1, out=weights)
-        torch.bmm(weights[:, None], self.memory[:, first : first + width], out=context[:, None])
+        values = self.memory[:, first : first + width]
+        if context.is_contiguous():
+            torch.bmm(weights[:, None], values, out=context[:, None])
+        else:  # into a strided row bmm loops over the batch: 2x slower at 40 items
+            context.copy_(torch.bmm(weights[:, None], values, out=self.context[:, None])[:, 0])
         if self.previous is not None:
             self.weights[:, self.previous[0] : self.previous[0] + self.previous[1]] = 0
         self.weights[:, first : first + width] = weights
