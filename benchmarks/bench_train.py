@@ -1,6 +1,6 @@
 """Training steps at the preset's full size: cospeech against the seed's way, in one run.
 
-    python benchmarks/bench_train.py [--batch 16] [--frames 300] [--repeat 2] [--device cpu]
+    python benchmarks/bench_train.py [--batch 16] [--frames 300] [--repeat 3] [--device cpu]
 
 A step is a teacher-forced forward pass, the loss (MSE of the decoder and postnet outputs),
 the backward pass and an Adam update, on a batch of random features and motion (all items of
@@ -8,8 +8,9 @@ the backward pass and an Adam update, on a batch of random features and motion (
 ``nn.LSTMCell`` as it is under autograd (a weight-gradient product and accumulation per cell
 and step), attention over the whole clip masked with a window rebuilt on the host each step.
 Both share the weights and run with dropout on from the same seed, so they draw the same masks:
-their losses and gradients are compared before anything is timed. Then cospeech under bfloat16
-autocast (``--precision bf16-mixed`` in ``cospeech fit``), with its deviation from fp32.
+their losses and gradients are compared before anything is timed. The two are then timed
+alternately, a step of each per round, best of ``--repeat`` rounds. Then cospeech under
+bfloat16 autocast (``--precision bf16-mixed`` in ``cospeech fit``), with its deviation from fp32.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import time
 from pathlib import Path
 
 import torch
-from seedway import seed_way
+from seedway import interleaved, seed_way
 from torch import Tensor
 
 from cospeech.models import Tacotron2Gesture
@@ -99,7 +100,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--batch", type=int, default=16)
     parser.add_argument("--frames", type=int, default=300)
-    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--device", default="cpu")
     args = parser.parse_args()
     device = torch.device(args.device)
@@ -129,10 +130,18 @@ def main() -> None:
     print(f"  gradients: max abs difference {diff:.2e} (largest gradient {scale:.2e}), "
           f"worst relative norm {relative:.2e}")  # fmt: skip
 
-    t_ours = step_seconds(ours, batch, args.repeat)
-    t_seed = step_seconds(seed, batch, args.repeat)
+    # Alternating, a step of each per round: the shared machine's speed drifts by a third
+    # within an hour, and timed one after the other the ratio followed it (1.42-2.17x).
+    timed = interleaved(
+        {
+            "ours": lambda: (step_seconds(ours, batch, 1), None),
+            "seed": lambda: (step_seconds(seed, batch, 1), None),
+        },
+        rounds=args.repeat,
+    )
+    t_ours, t_seed = timed["ours"][0], timed["seed"][0]
     frames = args.batch * args.frames
-    print(f"\ntraining step, best of {args.repeat}")
+    print(f"\ntraining step, best of {args.repeat} alternating rounds")
     print(f"{'':>24}{'seconds':>10}{'frames/s':>10}{'ratio':>8}")
     print(f"{'seed way, fp32':>24}{t_seed:>10.2f}{frames / t_seed:>10.0f}{1:>8.2f}")
     print(f"{'cospeech, fp32':>24}{t_ours:>10.2f}{frames / t_ours:>10.0f}{t_seed / t_ours:>8.2f}")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
 
 import torch
 from torch import Tensor
@@ -21,6 +21,8 @@ from cospeech.nn.attention import AttentionState, ContentAttention, LocalityCons
 from cospeech.nn.deferred import DeferredLSTMCell
 from cospeech.nn.fused import CellRun
 from cospeech.nn.tacotron2 import Decoder
+
+Output = TypeVar("Output")
 
 
 class SeedMaskedAttention(LocalityConstrainedAttention):
@@ -104,15 +106,15 @@ def best_seconds(model: Tacotron2Gesture, inputs: Tensor, repeat: int = 1) -> tu
 
 
 def interleaved(
-    calls: dict[str, Callable[[], tuple[float, Tensor]]], rounds: int
-) -> dict[str, tuple[float, Tensor]]:
+    calls: dict[str, Callable[[], tuple[float, Output]]], rounds: int
+) -> dict[str, tuple[float, Output]]:
     """Each call's best time over ``rounds`` rounds, and its last output.
 
     The calls alternate within a round (in reverse order every other round), so a drift in the
     shared machine's speed reaches all of them alike instead of whichever ran last.
     """
     times: dict[str, list[float]] = {name: [] for name in calls}
-    outputs: dict[str, Tensor] = {}
+    outputs: dict[str, Output] = {}
     for r in range(rounds):
         for name in list(calls) if r % 2 == 0 else list(reversed(calls)):
             seconds, outputs[name] = calls[name]()
