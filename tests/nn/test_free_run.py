@@ -5,7 +5,9 @@ import torch
 
 from cospeech.models import Tacotron2Gesture
 from cospeech.nn.attention import ATTENTIONS, LocalityConstrainedAttention
-from cospeech.nn.fused import GateBuffer, ifog_gates
+from cospeech.nn.attention.sliding import SlidingWindowRun
+from cospeech.nn.fused import ifog_gates
+from cospeech.nn.gates import GateBuffer
 from cospeech.nn.product import KINDS, FixedProduct, onednn_available
 from cospeech.nn.quantize import quantize
 
@@ -42,9 +44,10 @@ def both_ways(model, memory, lengths, dropout=False, cells=None):
 
 
 # Lengths that reach every path of the sliding window: a clip shorter than the window, one of
-# a single frame, a batch of one length, and unequal lengths (whose last steps each item's
-# window takes on its own).
-LENGTHS = [[3], [1], [20, 20], [23, 9, 16, 1]]
+# a single frame, a longer one (at batch one the cells take the context from the memory's
+# projection), a batch of one length, and unequal lengths (whose last steps each item's window
+# takes on its own).
+LENGTHS = [[3], [1], [40], [20, 20], [23, 9, 16, 1]]
 
 
 @pytest.mark.parametrize("lengths", LENGTHS, ids=str)
@@ -78,6 +81,31 @@ def test_free_run_with_int8_cells_and_cells_built_once():
     torch.testing.assert_close(free, stepwise, atol=1e-6, rtol=1e-6)
     (again, _), _ = both_ways(model, memory, lengths, cells=cells)
     assert torch.equal(again, free)  # the cells keep no state between calls
+
+
+@pytest.mark.parametrize("int8", [False, True], ids=["fp32", "int8"])
+@pytest.mark.parametrize("batch", [1, 2])
+def test_cells_take_the_context_from_the_projected_memory_at_batch_one(monkeypatch, batch, int8):
+    float_model = small_model()
+    model = quantize(float_model) if int8 else float_model
+    attends = []
+    run = SlidingWindowRun.attend
+    monkeypatch.setattr(
+        SlidingWindowRun, "attend", lambda self, *args: attends.append(1) or run(self, *args)
+    )
+    lengths = torch.full((batch,), 30)
+    memory = torch.randn(batch, 30, ENCODER)
+    (free, _), (stepwise, _) = both_ways(model, memory, lengths)
+    assert len(attends) == (2 * 30 if batch == 1 else 0)  # both cells' share, every step
+    if int8 and batch == 1:
+        # The int8 rest of the input is quantised without the context, which stays float: not
+        # the unsplit int8 path's numbers, but as close to fp32 (tiny model: both about 1.3e-3
+        # on average over four seeds; a wrong bias or window would be far off).
+        (exact, _), _ = both_ways(float_model, memory, lengths)
+        split_error = (free - exact).abs().mean()
+        assert split_error < 1.5 * (stepwise - exact).abs().mean()
+    else:
+        torch.testing.assert_close(free, stepwise, atol=1e-6, rtol=1e-6)
 
 
 def test_generation_runs_free_only_in_eval_mode(monkeypatch):

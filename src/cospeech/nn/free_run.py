@@ -17,7 +17,10 @@ from typing import TYPE_CHECKING
 import torch
 from torch import Tensor
 
-from cospeech.nn.fused import GateBuffer, InferenceCell
+from cospeech.nn.attention.run import WeightedRun
+from cospeech.nn.context_split import ContextSplit, Splittable
+from cospeech.nn.fused import InferenceCell
+from cospeech.nn.gates import GateBuffer
 
 if TYPE_CHECKING:
     from cospeech.nn.tacotron2 import Decoder
@@ -52,6 +55,39 @@ def free_run(
     attention_size = decoder.attention_rnn.hidden_size
     decoder_size = decoder.decoder_rnn.hidden_size
     frame_size = decoder.attention_rnn.input_size - dim
+    attention_cell = memory.new_zeros(batch, attention_size)
+    decoder_cell = memory.new_zeros(batch, decoder_size)
+    gates = GateBuffer(batch, attention_size, memory), GateBuffer(batch, decoder_size, memory)
+    attention = decoder.attention.inference_run(memory, lengths)
+    outputs = memory.new_empty(batch, steps, decoder.out_dim)
+    alignments = memory.new_zeros(batch, steps, steps) if keep_alignments else None
+    previous = memory.new_zeros(batch, decoder.out_dim)  # the go frame
+    splits = (
+        split(cells[0], frame_size, frame_size + dim),
+        split(cells[1], attention_size, attention_size + dim),
+    )
+    if splits[0] is not None and splits[1] is not None and isinstance(attention, WeightedRun):
+        # [prenet frame | attention h | decoder h | context]: the attention cell reads the
+        # first two, the decoder cell the next two, the projection the last two; the cells'
+        # share of the context comes from the memory's projection (cospeech.nn.context_split).
+        row = memory.new_zeros(batch, frame_size + attention_size + decoder_size + dim)
+        attention_input = row[:, : frame_size + attention_size]
+        decoder_input = row[:, frame_size : frame_size + attention_size + decoder_size]
+        frame, query = row[:, :frame_size], attention_input[:, frame_size:]
+        hidden = decoder_input[:, attention_size:]
+        context, projection_input = row[:, -dim:], row[:, frame_size + attention_size :]
+        projected = splits[0].project(memory), splits[1].project(memory)
+        gates[0].all.copy_(splits[0].bias)  # the first step's context is zero
+        for t in range(steps):
+            frame.copy_(decoder.prenet(previous, prenet_dropout, generator))
+            splits[0].advance(attention_input, attention_cell, query, gates[0])
+            attention(query, t, context, None if alignments is None else alignments[:, t])
+            attention.attend(projected[1], gates[1].all)
+            splits[1].advance(decoder_input, decoder_cell, hidden, gates[1])
+            attention.attend(projected[0], gates[0].all)  # the next step's
+            previous = decoder.projection(projection_input)
+            outputs[:, t] = previous
+        return outputs, alignments
     # [prenet frame | previous context | attention h | context | decoder h]: the attention
     # cell reads the first three, the decoder cell the last three.
     row = memory.new_zeros(batch, frame_size + 2 * dim + attention_size + decoder_size)
@@ -61,13 +97,6 @@ def free_run(
     query = row[:, frame_size + dim : frame_size + dim + attention_size]
     context = row[:, -dim - decoder_size : -decoder_size]
     hidden = row[:, -decoder_size:]
-    attention_cell = memory.new_zeros(batch, attention_size)
-    decoder_cell = memory.new_zeros(batch, decoder_size)
-    gates = GateBuffer(batch, attention_size, memory), GateBuffer(batch, decoder_size, memory)
-    attention = decoder.attention.inference_run(memory, lengths)
-    outputs = memory.new_empty(batch, steps, decoder.out_dim)
-    alignments = memory.new_zeros(batch, steps, steps) if keep_alignments else None
-    previous = memory.new_zeros(batch, decoder.out_dim)  # the go frame
     for t in range(steps):
         frame.copy_(decoder.prenet(previous, prenet_dropout, generator))
         cells[0].advance(attention_input, attention_cell, query, gates[0])
@@ -77,3 +106,8 @@ def free_run(
         outputs[:, t] = previous
         previous_context.copy_(context)
     return outputs, alignments
+
+
+def split(cell: InferenceCell, start: int, stop: int) -> ContextSplit | None:
+    """``cell`` with its input columns ``start:stop`` (the context) taken out, where it can."""
+    return cell.split_context(start, stop) if isinstance(cell, Splittable) else None

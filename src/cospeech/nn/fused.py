@@ -17,13 +17,14 @@ from typing import Protocol, runtime_checkable
 import torch
 from torch import Tensor, nn
 
+from cospeech.nn.context_split import FusedContextSplit
+from cospeech.nn.gates import GateBuffer
 from cospeech.nn.product import FixedProduct
 
 __all__ = [
     "CellRun",
     "Fusable",
     "FusedLSTMCell",
-    "GateBuffer",
     "InferenceCell",
     "concatenated",
     "fused_run",
@@ -69,47 +70,6 @@ class InferenceCell(CellRun, Protocol):
             gates: The sequence's gate buffer for this cell.
         """
         ...
-
-
-class GateBuffer:
-    """An LSTM cell's pre-activation gates ``(B, 4H)`` in :func:`ifog` order, with their views.
-
-    Allocated once per sequence, so a step's gate arithmetic makes no tensors: the same
-    operations as :func:`ifog_gates` (bitwise the same results), written in place.
-
-    Args:
-        batch: ``B``; hidden: ``H``; like: a tensor of the dtype and device to use.
-    """
-
-    def __init__(self, batch: int, hidden: int, like: Tensor) -> None:
-        self.all = like.new_empty(batch, 4 * hidden)
-        self.views = self.split(self.all)
-        self.scratch = like.new_empty(batch, hidden)
-
-    @staticmethod
-    def split(gates: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor, Tensor]:
-        """``(sigmoid gates, i, f, o, g)`` views of ``(B, 4H)`` gates in :func:`ifog` order."""
-        hidden = gates.shape[1] // 4
-        sigmoid = gates[:, : 3 * hidden]
-        i, f, o = sigmoid.chunk(3, 1)
-        return sigmoid, i, f, o, gates[:, 3 * hidden :]
-
-    def finish(self, c: Tensor, h: Tensor, gates: Tensor | None = None) -> None:
-        """``c`` updated in place and the new h written into ``h``, from the pre-activations.
-
-        Args:
-            c: ``(B, H)`` the cell state.
-            h: ``(B, H)`` where the new hidden state goes.
-            gates: ``(B, 4H)`` pre-activations (overwritten), or None for those in :attr:`all`.
-                A product that cannot write into :attr:`all` hands its own output here rather
-                than copying it (a 40 x 4096 copy is about 50 us).
-        """
-        sigmoid, i, f, o, g = self.views if gates is None else self.split(gates)
-        torch.sigmoid(sigmoid, out=sigmoid)
-        torch.tanh(g, out=g)
-        c.mul_(f).addcmul_(i, g)
-        torch.tanh(c, out=self.scratch)
-        torch.mul(o, self.scratch, out=h)
 
 
 def lstm_gates(gates: Tensor, c: Tensor) -> tuple[Tensor, Tensor]:
@@ -185,6 +145,18 @@ class FusedLSTMCell:
         """
         h, c = state
         return ifog_gates(self.product(torch.cat([*inputs, h], -1)), c)
+
+    def split_context(self, start: int, stop: int) -> FusedContextSplit | None:
+        """Input columns ``start:stop`` taken out (:mod:`cospeech.nn.context_split`).
+
+        Only the one-row layout splits: views of its transposed weight.
+        """
+        if self.product.kind != "transposed":
+            return None
+        weight, bias = self.product.weight, self.product.bias
+        if bias is None:
+            bias = weight.new_zeros(weight.shape[1])
+        return FusedContextSplit(weight[:start], weight[start:stop], weight[stop:], bias)
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
         """One step in place (:meth:`InferenceCell.advance`)."""

@@ -23,7 +23,9 @@ import torch
 from torch import Tensor, nn
 from torch.ao.nn.quantized import dynamic as nnqd
 
-from cospeech.nn.fused import GateBuffer, InferenceCell, concatenated, ifog, ifog_gates
+from cospeech.nn.context_split import projected
+from cospeech.nn.fused import InferenceCell, concatenated, ifog, ifog_gates
+from cospeech.nn.gates import GateBuffer
 
 __all__ = ["QUANTIZATIONS", "Int8LSTMCell", "quantize"]
 
@@ -85,14 +87,24 @@ class Int8LSTMCell(nn.Module):
 
     def fused(self, batch_size: int) -> InferenceCell:
         """Itself, run step by step (any batch size)."""
-        return _Int8Run(self)
+        return _Int8Run(self, batch_size)
 
 
 class _Int8Run:
     """:class:`Int8LSTMCell` as a :class:`~cospeech.nn.fused.InferenceCell`."""
 
-    def __init__(self, cell: Int8LSTMCell) -> None:
+    def __init__(self, cell: Int8LSTMCell, batch_size: int) -> None:
         self.cell = cell
+        self.batch_size = batch_size
+        self._splits: dict[tuple[int, int], _Int8ContextSplit] = {}
+
+    def split_context(self, start: int, stop: int) -> _Int8ContextSplit | None:
+        """Input columns ``start:stop`` taken out, for one row (as fp32's fused cells do)."""
+        if self.batch_size != 1:
+            return None
+        if (start, stop) not in self._splits:  # built once per run: it repacks the weight
+            self._splits[start, stop] = _Int8ContextSplit(self.cell.gates, start, stop)
+        return self._splits[start, stop]
 
     def project(self, first: Tensor) -> Tensor:
         return first
@@ -104,6 +116,36 @@ class _Int8Run:
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
         gates.finish(c, h, self.cell.gates(x))  # the quantised product makes its own output
+
+
+class _Int8ContextSplit:
+    """An int8 cell's weight without its context columns (:mod:`cospeech.nn.context_split`).
+
+    The rest stays int8 (the same integers and row scales); the context's columns, dequantised,
+    project the memory in float.
+    """
+
+    def __init__(self, gates: nnqd.Linear, start: int, stop: int) -> None:
+        with _quiet():
+            qweight, bias = gates._weight_bias()  # type: ignore[no-untyped-call]
+            ints = qweight.int_repr()
+            scales, zeros = qweight.q_per_channel_scales(), qweight.q_per_channel_zero_points()
+            rest = torch.cat([ints[:, :start], ints[:, stop:]], 1)
+            self.rest = nnqd.Linear(  # type: ignore[no-untyped-call]
+                rest.shape[1], rest.shape[0], bias_=False, dtype=torch.qint8
+            )
+            self.rest.set_weight_bias(
+                torch._make_per_channel_quantized_tensor(rest, scales, zeros, 0), None
+            )
+        self.context = (ints[:, start:stop].float() * scales[:, None].float()).t().contiguous()
+        self.bias = bias if bias is not None else self.context.new_zeros(self.context.shape[1])
+
+    def project(self, memory: Tensor) -> Tensor:
+        return projected(self.bias, memory, self.context)
+
+    def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
+        gates.all.add_(self.rest(x))
+        gates.finish(c, h)
 
 
 def quantize(model: M, mode: str = "int8") -> M:

@@ -10,14 +10,14 @@ buffers allocated once (the locality attention's
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from torch import Tensor
 
 if TYPE_CHECKING:
     from cospeech.nn.attention.base import Attention
 
-__all__ = ["AttentionRun", "StepwiseRun"]
+__all__ = ["AttentionRun", "StepwiseRun", "WeightedRun"]
 
 
 class AttentionRun(Protocol):
@@ -32,6 +32,19 @@ class AttentionRun(Protocol):
             context: ``(B, D)`` where the step's context goes.
             alignment: ``(B, T_in)`` zeros where the step's weights go, or None.
         """
+        ...
+
+
+@runtime_checkable
+class WeightedRun(AttentionRun, Protocol):
+    """A run that can apply its last step's weights to other per-frame values cheaply.
+
+    The decoder's free run then takes the cells' share of the context from their projection of
+    the memory (:class:`~cospeech.nn.context_split.ContextSplit`).
+    """
+
+    def attend(self, values: Tensor, out: Tensor) -> None:
+        """``out`` ``(B, N)`` = the last step's weights applied to ``values`` ``(B, T_in, N)``."""
         ...
 
 

@@ -110,6 +110,15 @@ class SlidingWindowRun:
         if alignment is not None:
             alignment[:, first : first + width] = weights
 
+    def attend(self, values: Tensor, out: Tensor) -> None:
+        """``out`` ``(B, N)``: the last step's weights applied to ``values`` ``(B, T_in, N)``."""
+        if self.previous is None:  # every item's own window: the full-length weights
+            torch.bmm(self.weights[:, None], values, out=out[:, None])
+            return
+        first, width = self.previous
+        weights = self.buffers(width)[-1]
+        torch.bmm(weights[:, None], values[:, first : first + width], out=out[:, None])
+
     def buffers(self, width: int) -> tuple[Tensor, ...]:
         """The step buffers' first ``width`` window frames (narrower only near the end)."""
         if width not in self._buffers:
