@@ -70,6 +70,7 @@ class Int8LSTMCell(nn.Module):
                 weight.shape[1], weight.shape[0], dtype=torch.qint8
             )
             self.gates.set_weight_bias(qweight, bias)
+        self._splits: dict[tuple[int, int], _Int8ContextSplit] = {}
 
     def forward(
         self, input: Tensor, hx: tuple[Tensor, Tensor] | None = None
@@ -85,6 +86,16 @@ class Int8LSTMCell(nn.Module):
         h, c = state
         return ifog_gates(self.gates(torch.cat([*inputs, h], -1)), c)
 
+    def split_context(self, start: int, stop: int) -> _Int8ContextSplit:
+        """Its weight without input columns ``start:stop`` (:mod:`cospeech.nn.context_split`).
+
+        Built once per column range and kept (repacking the weight takes about 0.1 s at the
+        preset's size): the int8 weights never change.
+        """
+        if (start, stop) not in self._splits:
+            self._splits[start, stop] = _Int8ContextSplit(self.gates, start, stop)
+        return self._splits[start, stop]
+
     def fused(self, batch_size: int) -> InferenceCell:
         """Itself, run step by step (any batch size)."""
         return _Int8Run(self, batch_size)
@@ -96,15 +107,10 @@ class _Int8Run:
     def __init__(self, cell: Int8LSTMCell, batch_size: int) -> None:
         self.cell = cell
         self.batch_size = batch_size
-        self._splits: dict[tuple[int, int], _Int8ContextSplit] = {}
 
     def split_context(self, start: int, stop: int) -> _Int8ContextSplit | None:
         """Input columns ``start:stop`` taken out, for one row (as fp32's fused cells do)."""
-        if self.batch_size != 1:
-            return None
-        if (start, stop) not in self._splits:  # built once per run: it repacks the weight
-            self._splits[start, stop] = _Int8ContextSplit(self.cell.gates, start, stop)
-        return self._splits[start, stop]
+        return self.cell.split_context(start, stop) if self.batch_size == 1 else None
 
     def project(self, first: Tensor) -> Tensor:
         return first
