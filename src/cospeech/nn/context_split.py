@@ -8,7 +8,8 @@ attention weights to the projected rows of its window (61 rows) instead of readi
 At batch one, where a step is bound by reading the cells' weights, that is a fifth less to
 read (60-s clip: 1.6 instead of 1.9 ms per step on 2 cores). With many rows per step the
 product is bound by arithmetic instead and the projection would cost more than it saves, so
-only cells laid out for one row split (:meth:`Splittable.split_context`).
+only cells laid out for one row split (:meth:`Splittable.split_context`). The projections
+hold ``T_in x 8H`` numbers per item (0.6 GB in fp32 for a 10-minute clip at the preset's size).
 """
 
 from __future__ import annotations
