@@ -5,9 +5,12 @@ the rest, by some fifty small operations per step, each costing about as much in
 (allocating its result, viewing its inputs) as in arithmetic. Here a step makes almost no
 tensors: one row per item holds every cell's input, laid out so that each cell reads a slice of
 it and writes its new hidden state where the next reader expects it; the cells' gates
-(:class:`~cospeech.nn.fused.GateBuffer`) and the attention's state
-(:meth:`~cospeech.nn.attention.Attention.inference_run`) live in buffers of their own. The
-outputs are :meth:`~cospeech.nn.tacotron2.Decoder.stepwise`'s (``tests/nn/test_free_run.py``).
+(:class:`~cospeech.nn.gates.GateBuffer`) and the attention's state
+(:meth:`~cospeech.nn.attention.Attention.inference_run`) live in buffers of their own. Where the
+cells and the attention allow it (batch one, the locality attention), the cells take the
+context's share of their gates from the memory's projection instead of their context weights
+(:mod:`cospeech.nn.context_split`). The outputs are
+:meth:`~cospeech.nn.tacotron2.Decoder.stepwise`'s, to rounding (``tests/nn/test_free_run.py``).
 """
 
 from __future__ import annotations
