@@ -4,7 +4,9 @@ Generation at batch one is bound by reading the decoder cells' weights every ste
 fp32 at the preset's size); int8 weights are a quarter of that. Each ``nn.LSTMCell`` becomes an
 :class:`Int8LSTMCell`: ``[W_ih | W_hh]`` in one int8 matrix with one scale per gate row, one
 dynamically quantised product per step (PyTorch's own int8 ``LSTMCell`` runs two, each with
-its own quantisation of the input, and one scale for the whole matrix). The decoder's other
+its own quantisation of the input, and one scale for the whole matrix); at batch one the
+decoder's free run takes the context's columns out of it (:meth:`Int8LSTMCell.split_context`,
+:mod:`cospeech.nn.context_split`), their share computed in float. The decoder's other
 ``nn.Linear`` layers (prenet, projection) go through ``torch.ao.quantization.quantize_dynamic``
 (weights int8, activations quantised on the fly). The encoder, which runs once per clip, and the
 attention, whose layers are small, stay in float. Outputs differ from fp32 by the quantisation
