@@ -46,7 +46,8 @@ class SlidingWindowRun:
         batch, max_len, _ = memory.shape
         self.attention, self.memory, self.lengths = attention, memory, lengths
         self.window, halo = attention.window, attention.halo
-        width, taps = 2 * self.window + 1, 2 * halo + 1
+        self.max_len, self.width, self.taps = max_len, 2 * self.window + 1, 2 * halo + 1
+        width, taps = self.width, self.taps
         self.keys = attention.memory(memory)  # (B, T_in, A)
         kernel = attention.location_kernel()
         self.kernel = kernel.expand(batch, *kernel.shape)
@@ -64,6 +65,7 @@ class SlidingWindowRun:
         self.energies = memory.new_empty(batch, width)
         self.window_weights = memory.new_empty(batch, width)
         self.query = memory.new_empty(batch, self.keys.shape[-1])
+        self.query_row = self.query[:, None]  # (B, 1, A), added to every window frame
         self.context = memory.new_empty(batch, memory.shape[2])
         self.shortest = int(lengths.min())  # one host sync per sequence, none per step
         self.uniform = self.shortest == max_len
@@ -79,15 +81,14 @@ class SlidingWindowRun:
         if step > self.shortest - 1 + self.window:
             self.each_own(query, step, context, alignment)
             return
-        max_len = self.memory.shape[1]
         first = max(step - self.window, 0)
-        width = min(2 * self.window + 1, max_len - first)
+        width = min(self.width, self.max_len - first)
         into, patches, hidden, energies, weights = self.buffers(width)
-        taps = self.kernel.shape[1] // 2
-        into.copy_(self.location[:, :, first : first + width + taps - 1].unfold(2, taps, 1))
+        around = self.location[:, :, first : first + width + self.taps - 1]
+        into.copy_(around.unfold(2, self.taps, 1))
         torch.mm(query, self.query_weight, out=self.query)
         torch.baddbmm(self.keys[:, first : first + width], patches, self.kernel, out=hidden)
-        hidden.add_(self.query[:, None]).tanh_()
+        hidden.add_(self.query_row).tanh_()
         torch.matmul(hidden, self.v, out=energies)
         # Frames past the window's end (early steps) or past an item's last frame get no weight.
         end = step + self.window - first
