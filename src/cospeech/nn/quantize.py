@@ -29,7 +29,7 @@ from cospeech.nn.context_split import projected
 from cospeech.nn.fused import InferenceCell, concatenated, ifog, ifog_gates
 from cospeech.nn.gates import GateBuffer
 
-__all__ = ["QUANTIZATIONS", "Int8LSTMCell", "quantize"]
+__all__ = ["QUANTIZATIONS", "Int8LSTMCell", "Int8Linear", "quantize"]
 
 QUANTIZATIONS = ("int8",)
 
@@ -44,6 +44,27 @@ def _quiet() -> Iterator[None]:
         warnings.simplefilter("ignore", DeprecationWarning)
         warnings.simplefilter("ignore", UserWarning)
         yield
+
+
+class Int8Linear(nnqd.Linear):
+    """``torch.ao``'s dynamically quantised linear layer, its kernel called directly.
+
+    The parent's ``forward`` resolves the ``quantized::linear_dynamic`` overload in Python and
+    converts the result with ``.to`` at every call: at batch one about 10 us of a prenet layer's
+    17, and 9000 calls in a 60-s clip's generation. This calls the resolved overload: the same
+    kernel with the same arguments, so the same outputs bit for bit. Inputs other than fp32,
+    and the parent's other configurations, take the parent's path.
+    """
+
+    def forward(self, x: Tensor) -> Tensor:
+        """``(*, in_features)`` -> ``(*, out_features)``, as the parent's."""
+        packed = self._packed_params
+        if x.dtype != torch.float32 or packed.dtype != torch.qint8 or (self.version or 0) < 4:
+            return super().forward(x)  # type: ignore[no-any-return]
+        return _linear_dynamic(x, packed._packed_params, True)
+
+
+_linear_dynamic = torch.ops.quantized.linear_dynamic.default
 
 
 class Int8LSTMCell(nn.Module):
@@ -68,9 +89,7 @@ class Int8LSTMCell(nn.Module):
         zeros = torch.zeros(len(scales), dtype=torch.long)
         with _quiet():
             qweight = torch.quantize_per_channel(weight, scales, zeros, 0, torch.qint8)
-            self.gates = nnqd.Linear(  # type: ignore[no-untyped-call]
-                weight.shape[1], weight.shape[0], dtype=torch.qint8
-            )
+            self.gates = Int8Linear(weight.shape[1], weight.shape[0], dtype=torch.qint8)
             self.gates.set_weight_bias(qweight, bias)
         self._splits: dict[tuple[int, int], _Int8ContextSplit] = {}
 
@@ -133,15 +152,13 @@ class _Int8ContextSplit:
     project the memory in float.
     """
 
-    def __init__(self, gates: nnqd.Linear, start: int, stop: int) -> None:
+    def __init__(self, gates: Int8Linear, start: int, stop: int) -> None:
         with _quiet():
             qweight, bias = gates._weight_bias()  # type: ignore[no-untyped-call]
             ints = qweight.int_repr()
             scales, zeros = qweight.q_per_channel_scales(), qweight.q_per_channel_zero_points()
             rest = torch.cat([ints[:, :start], ints[:, stop:]], 1)
-            self.rest = nnqd.Linear(  # type: ignore[no-untyped-call]
-                rest.shape[1], rest.shape[0], bias_=False, dtype=torch.qint8
-            )
+            self.rest = Int8Linear(rest.shape[1], rest.shape[0], bias_=False, dtype=torch.qint8)
             self.rest.set_weight_bias(
                 torch._make_per_channel_quantized_tensor(rest, scales, zeros, 0), None
             )
@@ -191,5 +208,5 @@ def quantize(model: M, mode: str = "int8") -> M:
     }
     with _quiet():
         return torch.ao.quantization.quantize_dynamic(  # type: ignore[no-untyped-call]
-            model, targets, dtype=torch.qint8
+            model, targets, dtype=torch.qint8, mapping={nn.Linear: Int8Linear}
         )
