@@ -3,10 +3,11 @@
 import pytest
 import torch
 from torch import nn
+from torch.ao.nn.quantized import dynamic as nnqd
 
 from cospeech.models import Tacotron2Gesture
 from cospeech.nn.fused import fused_run
-from cospeech.nn.quantize import Int8LSTMCell, quantize
+from cospeech.nn.quantize import Int8Linear, Int8LSTMCell, quantize
 
 
 def test_int8_model_is_close_to_fp32_and_leaves_the_original_alone():
@@ -44,6 +45,27 @@ def test_int8_cell_is_close_to_the_float_cell_and_runs_the_same_fused(batch):
         torch.testing.assert_close(f, a, atol=1e-6, rtol=0)
     zero = torch.zeros(batch, 32)
     torch.testing.assert_close(int8(x)[0], int8(x, (zero, zero))[0])
+
+
+def test_int8_linear_layers_call_the_kernel_directly_with_the_parents_results():
+    torch.manual_seed(0)
+    model = nn.Sequential(nn.Linear(12, 8), nn.ReLU(), nn.Linear(8, 5))
+    int8 = quantize(model)
+    assert [type(int8[i]) for i in (0, 2)] == [Int8Linear, Int8Linear]
+    x = torch.randn(3, 12)
+    with torch.no_grad():
+        hidden = int8[0](x)
+        # The parent's forward on the same packed weights: the same kernel, bit for bit.
+        assert torch.equal(hidden, nnqd.Linear.forward(int8[0], x))
+        assert torch.equal(int8(x), nnqd.Linear.forward(int8[2], torch.relu(hidden)))
+        assert 0 < float((int8(x) - model(x)).abs().max()) < 0.05
+        # What the direct call does not cover takes the parent's path: fp16 weights...
+        half = Int8Linear(12, 8, dtype=torch.float16)
+        half.set_weight_bias(model[0].weight.detach(), model[0].bias.detach())
+        torch.testing.assert_close(half(x), model[0](x), atol=1e-2, rtol=0)
+        # ...and the parent's error for a float64 input.
+        with pytest.raises(RuntimeError, match="Float"):
+            int8[0](x.double())
 
 
 def test_unknown_mode_is_refused():
