@@ -56,11 +56,22 @@ class Int8Linear(nnqd.Linear):
     and the parent's other configurations, take the parent's path.
     """
 
+    def __init__(
+        self,
+        in_features: int,
+        out_features: int,
+        bias_: bool = True,
+        dtype: torch.dtype = torch.qint8,
+    ) -> None:
+        super().__init__(  # type: ignore[no-untyped-call]
+            in_features, out_features, bias_=bias_, dtype=dtype
+        )
+
     def forward(self, x: Tensor) -> Tensor:
         """``(*, in_features)`` -> ``(*, out_features)``, as the parent's."""
         packed = self._packed_params
         if x.dtype != torch.float32 or packed.dtype != torch.qint8 or (self.version or 0) < 4:
-            return super().forward(x)  # type: ignore[no-any-return]
+            return super().forward(x)  # type: ignore[no-untyped-call]
         return _linear_dynamic(x, packed._packed_params, True)
 
 
