@@ -17,7 +17,7 @@ __all__ = ["ATTENTIONS", "Attention", "AttentionState", "length_mask"]
 class AttentionState(NamedTuple):
     """What one decoder step passes to the next.
 
-    Args:
+    Attributes:
         weights: ``(B, T_in)`` the previous step's attention weights.
         cumulative: ``(B, T_in)`` their running sum.
         extra: A variant's own state (e.g. forward attention's transition probability), or None.

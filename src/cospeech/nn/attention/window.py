@@ -31,7 +31,7 @@ __all__ = [
 class StepWindow(NamedTuple):
     """Where one step attends, for every item of the batch.
 
-    Args:
+    Attributes:
         rows: ``(B * width,)`` rows of the flattened ``(B * T_in, *)`` memory, item by item.
         frames: ``(B, width)`` the window's frames (clamped to the sequence; see ``blocked``).
         blocked: ``(B, width)`` 0 on the allowed frames, -inf past each item's window end,
@@ -97,7 +97,7 @@ def step_windows(
 class StepSlice(NamedTuple):
     """A step whose window starts at the same frame for every item: a slice of the memory.
 
-    Args:
+    Attributes:
         start: The window's first frame (``max(t - W, 0)`` for every item).
         width: Its frames, ``min(2 W + 1, T_in - start)``.
         blocked: ``(B, width)`` 0 on the allowed frames, -inf past each item's window end.
