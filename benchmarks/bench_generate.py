@@ -68,8 +68,13 @@ def main() -> None:
     )
 
     x_long = torch.randn(1, long_, 427)
-    t_long, _ = best_seconds(ours, x_long)
-    t_long_seed, _ = best_seconds(seed, x_long)
+    # Alternating too: timed once each, one after the other, the ratio followed the drift
+    # (4.95-5.70x over three runs on the same code).
+    timed = interleaved(
+        {"ours": lambda: best_seconds(ours, x_long), "seed": lambda: best_seconds(seed, x_long)},
+        rounds=2,
+    )
+    t_long, t_long_seed = timed["ours"][0], timed["seed"][0]
     per_frame_one, per_frame_long = t_ours / one, t_long / long_
     print(f"\n2. one clip of {long_} frames")
     row("cospeech s", "seed way s", "ratio", "ms/frame", "vs 1 clip")
