@@ -92,7 +92,9 @@ def main() -> None:
         {"batch": lambda: best_seconds(ours, batch), "seed": lambda: best_seconds(seed, x)},
         rounds=2,
     )
-    (t_batch, y_batch), t_seed = timed["batch"], min(t_seed, timed["seed"][0])
+    # Each side's best of the same rounds: a minimum over more runs for one side (the baseline's
+    # section-1 runs too) would favour it.
+    (t_batch, y_batch), t_seed = timed["batch"], timed["seed"][0]
     _, y_first = best_seconds(ours, batch[:1])
     print(f"\n3. {clips} clips of {one} frames in one call (the baseline loops clips)")
     row("cospeech clips/s", "seed clips/s", "ratio", "item 0 vs alone")
@@ -106,7 +108,7 @@ def main() -> None:
     timed = interleaved(
         {"int8": lambda: best_seconds(int8, x), "fp32": lambda: best_seconds(ours, x)}, rounds=3
     )
-    (t_int8, y_int8), t_ours = timed["int8"], min(t_ours, timed["fp32"][0])
+    (t_int8, y_int8), t_ours = timed["int8"], timed["fp32"][0]
     mean_deg, max_deg = joint_angle_deviation(y_int8, y_ours)
     print(f"\n4. int8 dynamic quantisation, one clip of {one} frames, batch of one")
     row("int8 s", "fp32 s", "speed-up", "mean dev deg", "max dev deg")
