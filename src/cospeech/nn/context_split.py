@@ -69,24 +69,30 @@ def projected(bias: Tensor, memory: Tensor, context: Tensor) -> Tensor:
 
 @dataclass(frozen=True)
 class FusedContextSplit:
-    """A fused fp32 cell's transposed weight around its context rows (views, no copy).
+    """A fused fp32 cell's transposed weight without its context rows.
 
     Args:
-        before: ``(K1, 4H)`` the rows of the inputs before the context.
+        rest: ``(K1 + K2, 4H)`` the rows of the inputs before and after the context, side by
+            side: a copy, so that a step is one product; the two row blocks around the context
+            as views took two (a 60-s clip at batch one: about 0.1 ms more per step for the two
+            cells, of some 1.6 ms).
         context: ``(D, 4H)`` the context's rows.
-        after: ``(K2, 4H)`` the rest: the inputs after the context, then the hidden state.
         bias: ``(4H,)``.
     """
 
-    before: Tensor
+    rest: Tensor
     context: Tensor
-    after: Tensor
     bias: Tensor
+
+    @classmethod
+    def of(cls, weight: Tensor, bias: Tensor, start: int, stop: int) -> FusedContextSplit:
+        """From a transposed weight ``(K, 4H)``: its rows ``start:stop`` are the context's."""
+        rest = torch.cat([weight[:start], weight[stop:]])
+        return cls(rest, weight[start:stop], bias)
 
     def project(self, memory: Tensor) -> Tensor:  # noqa: D102
         return projected(self.bias, memory, self.context)
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:  # noqa: D102
-        split = self.before.shape[0]
-        gates.all.addmm_(x[:, :split], self.before).addmm_(x[:, split:], self.after)
+        gates.all.addmm_(x, self.rest)
         gates.finish(c, h)

@@ -11,7 +11,7 @@ out for the batch size, makes the step one ``addmm`` and the gate arithmetic (se
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import torch
@@ -123,6 +123,9 @@ class FusedLSTMCell:
     """
 
     product: FixedProduct
+    _splits: dict[tuple[int, int], FusedContextSplit] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     @classmethod
     def of(cls, cell: nn.LSTMCell, batch_size: int = 1) -> FusedLSTMCell:
@@ -149,14 +152,18 @@ class FusedLSTMCell:
     def split_context(self, start: int, stop: int) -> FusedContextSplit | None:
         """Input columns ``start:stop`` taken out (:mod:`cospeech.nn.context_split`).
 
-        Only the one-row layout splits: views of its transposed weight.
+        Only the one-row layout splits. Built once per column range and kept (the other rows
+        are copied side by side: 55 MB for the preset's two cells, besides the 71 MB of the
+        fused weights), so cells built once, as ``Generator`` keeps them, copy them once.
         """
         if self.product.kind != "transposed":
             return None
-        weight, bias = self.product.weight, self.product.bias
-        if bias is None:
-            bias = weight.new_zeros(weight.shape[1])
-        return FusedContextSplit(weight[:start], weight[start:stop], weight[stop:], bias)
+        if (start, stop) not in self._splits:
+            weight, bias = self.product.weight, self.product.bias
+            if bias is None:
+                bias = weight.new_zeros(weight.shape[1])
+            self._splits[start, stop] = FusedContextSplit.of(weight, bias, start, stop)
+        return self._splits[start, stop]
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
         """One step in place (:meth:`InferenceCell.advance`)."""
