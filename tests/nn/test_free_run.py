@@ -108,6 +108,22 @@ def test_cells_take_the_context_from_the_projected_memory_at_batch_one(monkeypat
         torch.testing.assert_close(free, stepwise, atol=1e-6, rtol=1e-6)
 
 
+def test_fp32_cells_built_once_keep_their_context_split():
+    model = small_model()
+    cells = model.decoder.inference_cells(1)
+    memory, lengths = torch.randn(1, 30, ENCODER), torch.tensor([30])
+    (first, _), (stepwise, _) = both_ways(model, memory, lengths, cells=cells)
+    torch.testing.assert_close(first, stepwise, atol=1e-6, rtol=1e-6)
+    start, stop = ATTENTION_RNN, ATTENTION_RNN + ENCODER  # the decoder cell's context columns
+    split = cells[1].split_context(start, stop)
+    assert cells[1].split_context(start, stop) is split  # copied once, not per call
+    weight = cells[1].product.weight  # transposed: a row per input column
+    assert torch.equal(split.rest, torch.cat([weight[:start], weight[stop:]]))
+    assert torch.equal(split.context, weight[start:stop])
+    (again, _), _ = both_ways(model, memory, lengths, cells=cells)
+    assert torch.equal(again, first)
+
+
 def test_generation_runs_free_only_in_eval_mode(monkeypatch):
     model = small_model()
     calls = []

@@ -74,8 +74,8 @@ class FusedContextSplit:
     Args:
         rest: ``(K1 + K2, 4H)`` the rows of the inputs before and after the context, side by
             side: a copy, so that a step is one product; the two row blocks around the context
-            as views took two (a 60-s clip at batch one: about 0.1 ms more per step for the two
-            cells, of some 1.6 ms).
+            as views took two (a 60-s clip at batch one took 2-3% longer: about 45 us more per
+            step for the two cells, of some 1.6 ms).
         context: ``(D, 4H)`` the context's rows.
         bias: ``(4H,)``.
     """
