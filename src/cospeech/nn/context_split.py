@@ -29,15 +29,15 @@ class ContextSplit(Protocol):
     """A cell over an input ``[before | context | after]`` with the context taken out.
 
     Steps take ``[before | after]`` side by side; the context's share of the gates (the bias
-    included) comes from :meth:`project`, weighted by the attention, in the gate buffer.
+    included) comes from the memory's projection (:func:`projected` of :attr:`bias` and
+    :attr:`context`), weighted by the attention, in the gate buffer.
     """
 
     bias: Tensor
     """``(4H,)``: the share of a zero context (the first step's)."""
 
-    def project(self, memory: Tensor) -> Tensor:
-        """``(B, T_in, D)`` -> ``(B, T_in, 4H)``: each frame's share of the gates, bias included."""
-        ...
+    context: Tensor
+    """``(D, 4H)``: the context's columns of the weight, transposed, in float."""
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
         """One step, the context's share already in ``gates.all``.
@@ -62,7 +62,10 @@ class Splittable(Protocol):
 
 
 def projected(bias: Tensor, memory: Tensor, context: Tensor) -> Tensor:
-    """``memory @ context + bias``: ``(B, T_in, D)`` by ``(D, 4H)`` -> ``(B, T_in, 4H)``."""
+    """``memory @ context + bias``: ``(B, T_in, D)`` by ``(D, 4H)`` -> ``(B, T_in, 4H)``.
+
+    Each frame's share of a split cell's gates (:attr:`ContextSplit.context`, ``bias``).
+    """
     flat = torch.addmm(bias, memory.reshape(-1, memory.shape[-1]), context)
     return flat.view(*memory.shape[:2], -1)
 
@@ -89,9 +92,6 @@ class FusedContextSplit:
         """From a transposed weight ``(K, 4H)``: its rows ``start:stop`` are the context's."""
         rest = torch.cat([weight[:start], weight[stop:]])
         return cls(rest, weight[start:stop], bias)
-
-    def project(self, memory: Tensor) -> Tensor:  # noqa: D102
-        return projected(self.bias, memory, self.context)
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:  # noqa: D102
         gates.all.addmm_(x, self.rest)

@@ -21,7 +21,7 @@ import torch
 from torch import Tensor
 
 from cospeech.nn.attention.run import WeightedRun
-from cospeech.nn.context_split import ContextSplit, Splittable
+from cospeech.nn.context_split import ContextSplit, Splittable, projected
 from cospeech.nn.fused import InferenceCell
 from cospeech.nn.gates import GateBuffer
 
@@ -79,15 +79,15 @@ def free_run(
         frame, query = row[:, :frame_size], attention_input[:, frame_size:]
         hidden = decoder_input[:, attention_size:]
         context, projection_input = row[:, -dim:], row[:, frame_size + attention_size :]
-        projected = splits[0].project(memory), splits[1].project(memory)
+        shares = [projected(s.bias, memory, s.context) for s in (splits[0], splits[1])]
         gates[0].all.copy_(splits[0].bias)  # the first step's context is zero
         for t in range(steps):
             frame.copy_(decoder.prenet(previous, prenet_dropout, generator))
             splits[0].advance(attention_input, attention_cell, query, gates[0])
             attention(query, t, context, None if alignments is None else alignments[:, t])
-            attention.attend(projected[1], gates[1].all)
+            attention.attend(shares[1], gates[1].all)
             splits[1].advance(decoder_input, decoder_cell, hidden, gates[1])
-            attention.attend(projected[0], gates[0].all)  # the next step's
+            attention.attend(shares[0], gates[0].all)  # the next step's
             previous = decoder.projection(projection_input)
             outputs[:, t] = previous
         return outputs, alignments

@@ -25,7 +25,6 @@ import torch
 from torch import Tensor, nn
 from torch.ao.nn.quantized import dynamic as nnqd
 
-from cospeech.nn.context_split import projected
 from cospeech.nn.fused import InferenceCell, concatenated, ifog, ifog_gates
 from cospeech.nn.gates import GateBuffer
 
@@ -44,6 +43,9 @@ def _quiet() -> Iterator[None]:
         warnings.simplefilter("ignore", DeprecationWarning)
         warnings.simplefilter("ignore", UserWarning)
         yield
+
+
+_linear_dynamic = torch.ops.quantized.linear_dynamic.default
 
 
 class Int8Linear(nnqd.Linear):
@@ -73,9 +75,6 @@ class Int8Linear(nnqd.Linear):
         if x.dtype != torch.float32 or packed.dtype != torch.qint8 or (self.version or 0) < 4:
             return super().forward(x)  # type: ignore[no-untyped-call]
         return _linear_dynamic(x, packed._packed_params, True)
-
-
-_linear_dynamic = torch.ops.quantized.linear_dynamic.default
 
 
 class Int8LSTMCell(nn.Module):
@@ -175,9 +174,6 @@ class _Int8ContextSplit:
             )
         self.context = (ints[:, start:stop].float() * scales[:, None].float()).t().contiguous()
         self.bias = bias if bias is not None else self.context.new_zeros(self.context.shape[1])
-
-    def project(self, memory: Tensor) -> Tensor:
-        return projected(self.bias, memory, self.context)
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:
         gates.all.add_(self.rest(x))
