@@ -8,6 +8,7 @@ from cospeech.nn.attention import ATTENTIONS, LocalityConstrainedAttention
 from cospeech.nn.attention.sliding import SlidingWindowRun
 from cospeech.nn.fused import ifog_gates
 from cospeech.nn.gates import GateBuffer
+from cospeech.nn.prenet import Prenet
 from cospeech.nn.product import KINDS, FixedProduct, onednn_available
 from cospeech.nn.quantize import quantize
 
@@ -70,6 +71,23 @@ def test_free_run_draws_the_same_prenet_dropout():
     (undropped, _), _ = both_ways(model, memory, lengths, dropout=False)
     torch.testing.assert_close(free, stepwise, atol=1e-6, rtol=1e-6)
     assert (free - undropped).abs().max() > 1e-3  # the dropout did happen
+
+
+def test_a_prenet_with_its_own_forward_is_called_as_it_is():
+    class Louder(Prenet):
+        def forward(self, x, dropout, generator=None):
+            return 4 * super().forward(x, dropout, generator)
+
+    model = small_model()
+    louder = model.decoder.prenet = Louder(6, [8, 8])
+    lengths = torch.tensor([30])
+    memory = torch.randn(1, 30, ENCODER)
+    (free, _), (stepwise, _) = both_ways(model, memory, lengths, dropout=True)
+    torch.testing.assert_close(free, stepwise, atol=1e-6, rtol=1e-6)
+    model.decoder.prenet = Prenet(6, [8, 8])
+    model.decoder.prenet.load_state_dict(louder.state_dict())
+    (plain, _), _ = both_ways(model, memory, lengths, dropout=True)
+    assert (plain - free).abs().max() > 1e-3  # its forward mattered
 
 
 def test_free_run_with_int8_cells_and_cells_built_once():

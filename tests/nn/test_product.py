@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from cospeech.nn.product import KINDS, FixedProduct, onednn_available
+from cospeech.nn.product import KINDS, FixedProduct, linear_run, onednn_available
 
 
 @pytest.mark.parametrize("bias", [True, False], ids=["bias", "no-bias"])
@@ -39,3 +39,24 @@ def test_no_autograd_through_the_stored_weight(kind):
     x = torch.randn(2, 3, requires_grad=True)
     product(x).sum().backward()  # the graph reaches x only
     assert x.grad is not None and weight.grad is None
+
+
+def test_linear_run_writes_into_the_buffer_and_calls_other_layers_as_they_are():
+    torch.manual_seed(0)
+    layer, x = torch.nn.Linear(7, 12), torch.randn(3, 7)
+    out = torch.full((5, 12), float("nan"))
+    run = linear_run(layer, 3)
+    assert isinstance(run, FixedProduct) and run.kind == "transposed"  # small: at any row count
+    with torch.no_grad():
+        assert run(x, out[1:4]).data_ptr() == out[1].data_ptr()
+        torch.testing.assert_close(out[1:4], layer(x))
+    assert out[0].isnan().all() and out[4].isnan().all()  # nothing written around it
+
+    class Doubled(torch.nn.Linear):
+        def forward(self, x):
+            return 2 * super().forward(x)
+
+    doubled = Doubled(7, 12)
+    assert not isinstance(linear_run(doubled, 3), FixedProduct)
+    with torch.no_grad():
+        torch.testing.assert_close(linear_run(doubled, 3)(x, out[:3]), doubled(x))

@@ -16,7 +16,7 @@ def test_int8_model_is_close_to_fp32_and_leaves_the_original_alone():
         in_dim=12, out_dim=6, encoder_dim=32, prenet_dim=16, attention_rnn_dim=64,
         decoder_rnn_dim=64, postnet_channels=16, inference_prenet_dropout=False,
     ).eval()  # fmt: skip
-    int8 = quantize(model)
+    int8 = quantize(model, min_weights=0)  # every linear layer, however small
     assert type(model.decoder.attention_rnn) is nn.LSTMCell  # the original is untouched
     assert type(int8.decoder.attention_rnn) is not nn.LSTMCell
     assert type(int8.decoder.projection) is not nn.Linear
@@ -50,7 +50,7 @@ def test_int8_cell_is_close_to_the_float_cell_and_runs_the_same_fused(batch):
 def test_int8_linear_layers_call_the_kernel_directly_with_the_parents_results():
     torch.manual_seed(0)
     model = nn.Sequential(nn.Linear(12, 8), nn.ReLU(), nn.Linear(8, 5))
-    int8 = quantize(model)
+    int8 = quantize(model, min_weights=0)
     assert [type(int8[i]) for i in (0, 2)] == [Int8Linear, Int8Linear]
     x = torch.randn(3, 12)
     with torch.no_grad():
@@ -66,6 +66,17 @@ def test_int8_linear_layers_call_the_kernel_directly_with_the_parents_results():
         # ...and the parent's error for a float64 input.
         with pytest.raises(RuntimeError, match="Float"):
             int8[0](x.double())
+
+
+def test_small_linear_layers_stay_float():
+    torch.manual_seed(0)
+    model = nn.Sequential(nn.Linear(1024, 512), nn.Linear(512, 8))
+    int8 = quantize(model)  # MIN_WEIGHTS: 2 ** 19, the first layer's count
+    assert [type(layer) for layer in int8] == [Int8Linear, nn.Linear]
+    assert torch.equal(int8[1].weight, model[1].weight)
+    assert [type(layer) for layer in quantize(model, min_weights=1 << 20)] == [nn.Linear] * 2
+    cells = quantize(nn.Sequential(nn.LSTMCell(4, 4)))  # cells are int8 at any size
+    assert type(cells[0]) is Int8LSTMCell
 
 
 def test_unknown_mode_is_refused():

@@ -24,6 +24,7 @@ from cospeech.nn.attention.run import WeightedRun
 from cospeech.nn.context_split import ContextSplit, Splittable, projected
 from cospeech.nn.fused import InferenceCell
 from cospeech.nn.gates import GateBuffer
+from cospeech.nn.product import linear_run
 
 if TYPE_CHECKING:
     from cospeech.nn.tacotron2 import Decoder
@@ -63,8 +64,11 @@ def free_run(
     gates = GateBuffer(batch, attention_size, memory), GateBuffer(batch, decoder_size, memory)
     attention = decoder.attention.inference_run(memory, lengths)
     outputs = memory.new_empty(batch, steps, decoder.out_dim)
+    into = outputs.unbind(1)  # each step's output row, a view made once
     alignments = memory.new_zeros(batch, steps, steps) if keep_alignments else None
     previous = memory.new_zeros(batch, decoder.out_dim)  # the go frame
+    prenet = decoder.prenet.inference_run(batch, memory)
+    projection = linear_run(decoder.projection, batch)
     splits = (
         split(cells[0], frame_size, frame_size + dim),
         split(cells[1], attention_size, attention_size + dim),
@@ -82,14 +86,13 @@ def free_run(
         shares = [projected(s.bias, memory, s.context) for s in (splits[0], splits[1])]
         gates[0].all.copy_(splits[0].bias)  # the first step's context is zero
         for t in range(steps):
-            frame.copy_(decoder.prenet(previous, prenet_dropout, generator))
+            prenet(previous, frame, prenet_dropout, generator)
             splits[0].advance(attention_input, attention_cell, query, gates[0])
             attention(query, t, context, None if alignments is None else alignments[:, t])
             attention.attend(shares[1], gates[1].all)
             splits[1].advance(decoder_input, decoder_cell, hidden, gates[1])
             attention.attend(shares[0], gates[0].all)  # the next step's
-            previous = decoder.projection(projection_input)
-            outputs[:, t] = previous
+            previous = projection(projection_input, into[t])
         return outputs, alignments
     # [prenet frame | previous context | attention h | context | decoder h]: the attention
     # cell reads the first three, the decoder cell the last three.
@@ -101,12 +104,11 @@ def free_run(
     context = row[:, -dim - decoder_size : -decoder_size]
     hidden = row[:, -decoder_size:]
     for t in range(steps):
-        frame.copy_(decoder.prenet(previous, prenet_dropout, generator))
+        prenet(previous, frame, prenet_dropout, generator)
         cells[0].advance(attention_input, attention_cell, query, gates[0])
         attention(query, t, context, None if alignments is None else alignments[:, t])
         cells[1].advance(decoder_input, decoder_cell, hidden, gates[1])
-        previous = decoder.projection(torch.cat([hidden, context], -1))
-        outputs[:, t] = previous
+        previous = projection(torch.cat([hidden, context], -1), into[t])
         previous_context.copy_(context)
     return outputs, alignments
 

@@ -7,10 +7,11 @@ dynamically quantised product per step (PyTorch's own int8 ``LSTMCell`` runs two
 its own quantisation of the input, and one scale for the whole matrix); at batch one the
 decoder's free run takes the context's columns out of it (:meth:`Int8LSTMCell.split_context`,
 :mod:`cospeech.nn.context_split`), their share computed in float. The decoder's other
-``nn.Linear`` layers (prenet, projection) go through ``torch.ao.quantization.quantize_dynamic``
-(weights int8, activations quantised on the fly). The encoder, which runs once per clip, and the
-attention, whose layers are small, stay in float. Outputs differ from fp32 by the quantisation
-error; ``benchmarks/bench_generate.py`` reports it.
+``nn.Linear`` layers with at least :data:`MIN_WEIGHTS` weights go through
+``torch.ao.quantization.quantize_dynamic`` (weights int8, activations quantised on the fly);
+smaller ones (the preset's prenet and projection) stay float, as do the encoder, which runs once
+per clip, and the attention. Outputs differ from fp32 by the quantisation error;
+``benchmarks/bench_generate.py`` reports it.
 """
 
 from __future__ import annotations
@@ -28,9 +29,19 @@ from torch.ao.nn.quantized import dynamic as nnqd
 from cospeech.nn.fused import InferenceCell, concatenated, ifog, ifog_gates
 from cospeech.nn.gates import GateBuffer
 
-__all__ = ["QUANTIZATIONS", "Int8LSTMCell", "Int8Linear", "quantize"]
+__all__ = ["MIN_WEIGHTS", "QUANTIZATIONS", "Int8LSTMCell", "Int8Linear", "quantize"]
 
 QUANTIZATIONS = ("int8",)
+
+MIN_WEIGHTS = 1 << 19
+"""Fewest weights of a linear layer that ``quantize`` makes int8.
+
+Quantising the input and calling the int8 kernel cost a fixed 20 us or so per call, more than a
+small fp32 product takes: at batch one on 2 cores (Intel Xeon), 256 x 256 took 20 us in int8
+against 10 in fp32, 512 x 512 22 against 17, 1024 x 1024 26 against 57. In the preset's decoder
+the int8 prenet and projection cost a 60-s clip's generation about 30 us per step more than
+float ones.
+"""
 
 M = TypeVar("M", bound=nn.Module)
 
@@ -180,12 +191,14 @@ class _Int8ContextSplit:
         gates.finish(c, h)
 
 
-def quantize(model: M, mode: str = "int8") -> M:
+def quantize(model: M, mode: str = "int8", min_weights: int = MIN_WEIGHTS) -> M:
     """A copy of ``model`` for CPU inference with int8 weights in its cells and linear layers.
 
     Args:
         model: A float model (left unchanged).
         mode: ``"int8"`` (the only mode so far).
+        min_weights: Linear layers with fewer weights stay float (:data:`MIN_WEIGHTS`: where
+            int8 stops paying at batch one); every ``nn.LSTMCell`` becomes int8.
 
     Raises:
         ValueError: For an unknown mode.
@@ -211,7 +224,9 @@ def quantize(model: M, mode: str = "int8") -> M:
     targets = {
         name
         for name, module in model.named_modules()
-        if type(module) is nn.Linear and id(module) not in skip
+        if type(module) is nn.Linear
+        and id(module) not in skip
+        and module.weight.numel() >= min_weights
     }
     with _quiet():
         return torch.ao.quantization.quantize_dynamic(  # type: ignore[no-untyped-call]

@@ -19,38 +19,9 @@ from cospeech.nn.attention.base import Attention, AttentionState, length_mask
 from cospeech.nn.deferred import DeferredLSTMCell
 from cospeech.nn.free_run import free_run
 from cospeech.nn.fused import CellRun, InferenceCell, fused_run
+from cospeech.nn.prenet import Prenet
 
-__all__ = ["Decoder", "DecoderState", "Encoder", "PaddingMasked", "Postnet", "Prenet"]
-
-
-class Prenet(nn.Module):
-    """Linear layers without bias, each followed by ReLU and dropout.
-
-    Whether the dropout is applied is the caller's choice per call: the seed applies it always,
-    at inference too, which is what makes its output vary from run to run.
-
-    Args:
-        in_dim: Input size.
-        sizes: Output size of each layer.
-        p: Dropout probability (0.5).
-    """
-
-    def __init__(self, in_dim: int, sizes: list[int], p: float = 0.5) -> None:
-        super().__init__()
-        dims = [in_dim, *sizes]
-        self.layers = nn.ModuleList(
-            nn.Linear(a, b, bias=False) for a, b in itertools.pairwise(dims)
-        )
-        self.p = p
-
-    def forward(self, x: Tensor, dropout: bool, generator: torch.Generator | None = None) -> Tensor:
-        """``(..., in_dim)`` -> ``(..., sizes[-1])``."""
-        for layer in self.layers:
-            x = F.relu(layer(x))
-            if dropout and self.p > 0:
-                keep = torch.empty_like(x).bernoulli_(1 - self.p, generator=generator)
-                x = x * keep / (1 - self.p)
-        return x
+__all__ = ["Decoder", "DecoderState", "Encoder", "PaddingMasked", "Postnet"]
 
 
 class ConvBlock(nn.Module):
