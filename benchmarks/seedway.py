@@ -20,7 +20,7 @@ from cospeech.models import Tacotron2Gesture
 from cospeech.nn.attention import AttentionState, ContentAttention, LocalityConstrainedAttention
 from cospeech.nn.deferred import DeferredLSTMCell
 from cospeech.nn.fused import CellRun
-from cospeech.nn.tacotron2 import Decoder
+from cospeech.nn.tacotron2 import Conv1dBlock, Decoder, Encoder, Postnet
 
 Output = TypeVar("Output")
 
@@ -63,10 +63,25 @@ class SeedDecoder(Decoder):
         return None
 
 
-class SeedWayTacotron2(Tacotron2Gesture):
-    """The seed's decoding: unfused cells (and, given ``SeedMaskedAttention``, masked attention)."""
+class SeedEncoder(Encoder):
+    """Convolutions as the seed runs them: ``Conv1d`` on ``(B, C, T)``."""
 
+    block = Conv1dBlock
+
+
+class SeedPostnet(Postnet):
+    """Convolutions as the seed runs them: ``Conv1d`` on ``(B, C, T)``."""
+
+    block = Conv1dBlock
+
+
+class SeedWayTacotron2(Tacotron2Gesture):
+    """The seed's decoding: unfused cells (and, given ``SeedMaskedAttention``, masked attention),
+    ``Conv1d`` as it is."""
+
+    encoder_class = SeedEncoder
     decoder_class = SeedDecoder
+    postnet_class = SeedPostnet
 
 
 def seed_way(model: Tacotron2Gesture, fused_cells: bool = False) -> Tacotron2Gesture:

@@ -21,18 +21,55 @@ from cospeech.nn.free_run import free_run
 from cospeech.nn.fused import CellRun, InferenceCell, fused_run
 from cospeech.nn.prenet import Prenet
 
-__all__ = ["Decoder", "DecoderState", "Encoder", "PaddingMasked", "Postnet"]
+__all__ = [
+    "Conv1dBlock",
+    "ConvBlock",
+    "Decoder",
+    "DecoderState",
+    "Encoder",
+    "PaddingMasked",
+    "Postnet",
+]
 
 
 class ConvBlock(nn.Module):
-    """Conv1d (same padding) + BatchNorm over ``(B, C, T)``."""
+    """Conv1d (same padding) + BatchNorm over ``(B, C, T)``.
+
+    In eval mode both run on the ``(B, C, 1, T)`` view of the input, in its memory layout: the
+    stacks hand over transposed ``(B, T, C)`` tensors, channels-last in memory, and there
+    oneDNN's channels-last 2-D kernel took 94 ms where ``Conv1d``, which first copies such an
+    input to ``(B, C, T)``, took 130 (40 x 300 frames, 512 channels, kernel 5, 2 cores; 15
+    against 20 ms for one clip of 1800 frames). The result equals ``Conv1d``'s to rounding
+    (about 1e-6 relative). Training keeps ``Conv1d``'s layout: its dropout masks, drawn in
+    memory order, are then the seed's.
+    """
 
     def __init__(self, in_channels: int, out_channels: int, kernel_size: int) -> None:
         super().__init__()
-        self.conv = nn.Conv1d(in_channels, out_channels, kernel_size, padding=kernel_size // 2)
+        self.padding = kernel_size // 2
+        self.conv = nn.Conv1d(in_channels, out_channels, kernel_size, padding=self.padding)
         self.norm = nn.BatchNorm1d(out_channels)
 
     def forward(self, x: Tensor) -> Tensor:
+        """``(B, C_in, T)`` -> ``(B, C_out, T)``."""
+        if self.training or self.norm.running_mean is None:
+            return self.norm(self.conv(x))
+        conv, norm = self.conv, self.norm
+        y = F.conv2d(x[:, :, None], conv.weight[:, :, None], conv.bias, padding=(0, self.padding))
+        y = F.batch_norm(
+            y, norm.running_mean, norm.running_var, norm.weight, norm.bias, False, 0.0, norm.eps
+        )
+        return y[:, :, 0]
+
+
+class Conv1dBlock(ConvBlock):
+    """:class:`ConvBlock` running ``Conv1d`` and ``BatchNorm1d`` as they are, in eval mode too.
+
+    The seed's way (the benchmarks' baseline).
+    """
+
+    def forward(self, x: Tensor) -> Tensor:
+        """``(B, C_in, T)`` -> ``(B, C_out, T)``."""
         return self.norm(self.conv(x))
 
 
@@ -40,8 +77,11 @@ class PaddingMasked(nn.Module):
     """Convolution stacks that zero the frames past each length before every convolution.
 
     Subclasses override :meth:`mask_padding` to compute padded batches differently (the seed's
-    arithmetic: ``cospeech.models.reference``).
+    arithmetic: ``cospeech.models.reference``), and :attr:`block` to build their layers.
     """
+
+    block: type[ConvBlock] = ConvBlock
+    """The class of the stack's convolution layers."""
 
     def mask_padding(self, x: Tensor, valid: Tensor) -> Tensor:
         """``(B, C, T)`` zeroed where ``valid`` ``(B, 1, T)`` is False, before a convolution."""
@@ -74,7 +114,7 @@ class Encoder(PaddingMasked):
         self.in_dim = in_dim
         self.prenet = Prenet(in_dim, [dim, dim])
         self.convolutions = nn.ModuleList(
-            ConvBlock(dim, dim, kernel_size) for _ in range(n_convolutions)
+            self.block(dim, dim, kernel_size) for _ in range(n_convolutions)
         )
         self.lstm = nn.LSTM(dim, dim // 2, batch_first=True, bidirectional=True)
         self.dropout = dropout
@@ -123,7 +163,7 @@ class Postnet(PaddingMasked):
         super().__init__()
         sizes = [dim] + [channels] * (n_convolutions - 1) + [dim]
         self.convolutions = nn.ModuleList(
-            ConvBlock(a, b, kernel_size) for a, b in itertools.pairwise(sizes)
+            self.block(a, b, kernel_size) for a, b in itertools.pairwise(sizes)
         )
         self.dropout = dropout
 
