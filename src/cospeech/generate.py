@@ -205,7 +205,7 @@ class Generator:
         self.seed = seed
         self.batch_size = batch_size
         # The decoder's fused cells by batch size, built once: building them copies the cells'
-        # weights, 60 ms a call at the preset's size (40% of generating a 1-s clip).
+        # weights, 45-60 ms a call at the preset's size (a third of generating a 1-s clip).
         self._cells: dict[int, tuple[InferenceCell, InferenceCell] | None] = {}
         channels = model.decoder.out_dim
         if representation.dim != channels:

@@ -4,7 +4,7 @@ import pytest
 import torch
 
 from cospeech.models import Tacotron2Gesture
-from cospeech.nn.fused import FusedLSTMCell
+from cospeech.nn.fused import FusedLSTMCell, concatenated, ifog, transposed_ifog
 
 
 def small_model(seed: int) -> Tacotron2Gesture:
@@ -51,3 +51,16 @@ def test_cells_built_once_serve_every_call_and_only_inference():
     targets = torch.randn(2, 7, 6)
     with pytest.raises(ValueError, match="cells are for inference"):
         model.decoder(torch.randn(2, 7, 16), lengths, targets, False, cells=cells)
+
+
+@pytest.mark.parametrize("bias", [True, False], ids=["bias", "no-bias"])
+def test_one_pass_transposed_weight_is_the_reordered_concatenation(bias):
+    torch.manual_seed(0)
+    cell = torch.nn.LSTMCell(6, 4, bias=bias)
+    weight, expected_bias = concatenated(cell)
+    transposed, got_bias = transposed_ifog(cell)
+    assert transposed.is_contiguous() and not transposed.requires_grad
+    assert torch.equal(transposed, ifog(weight).t())
+    assert torch.equal(got_bias, ifog(expected_bias))
+    product = FusedLSTMCell.of(cell, 1).product
+    assert product.kind == "transposed" and torch.equal(product.weight, transposed)

@@ -105,7 +105,36 @@ def concatenated(cell: nn.LSTMCell, first_input: int = 0) -> tuple[Tensor, Tenso
     """
     with torch.no_grad():
         weight = torch.cat([cell.weight_ih[:, first_input:], cell.weight_hh], 1)
-        bias = cell.bias_ih + cell.bias_hh if cell.bias else weight.new_zeros(weight.shape[0])
+    return weight, concatenated_bias(cell)
+
+
+def concatenated_bias(cell: nn.LSTMCell) -> Tensor:
+    """``b_ih + b_hh`` ``(4H,)`` of a cell (zeros without bias), a copy without autograd."""
+    with torch.no_grad():
+        if cell.bias:
+            return cell.bias_ih + cell.bias_hh
+        return cell.weight_hh.new_zeros(cell.weight_hh.shape[0])
+
+
+def transposed_ifog(cell: nn.LSTMCell) -> tuple[Tensor, Tensor]:
+    """``[W_ih | W_hh]`` in :func:`ifog` order, transposed ``(K, 4H)``, and its bias ``(4H,)``.
+
+    A copy without autograd, written gate block by gate block: one copy of the weights where
+    concatenating, reordering and transposing made three (each block's transpose made
+    contiguous first, torch's blocked 2-D transpose: 25 against 50 ms for a 4096 x 2560 cell
+    on 2 cores, which a generation call without prebuilt cells pays per cell).
+    """
+    hidden, inputs = cell.hidden_size, cell.input_size
+    with torch.no_grad():
+        weight = cell.weight_hh.new_empty(inputs + hidden, 4 * hidden)
+        for to, source in enumerate((0, 1, 3, 2)):  # nn.LSTMCell's i, f, g, o as i, f, o, g
+            rows, columns = (
+                slice(source * hidden, (source + 1) * hidden),
+                slice(to * hidden, (to + 1) * hidden),
+            )
+            weight[:inputs, columns] = cell.weight_ih[rows].t().contiguous()
+            weight[inputs:, columns] = cell.weight_hh[rows].t().contiguous()
+        bias = ifog(concatenated_bias(cell))
     return weight, bias
 
 
@@ -130,6 +159,9 @@ class FusedLSTMCell:
     @classmethod
     def of(cls, cell: nn.LSTMCell, batch_size: int = 1) -> FusedLSTMCell:
         """Fuses ``cell``'s current parameters (a copy: rebuild after training steps)."""
+        if FixedProduct.fastest(cell.weight_hh, batch_size) == "transposed":
+            transposed, bias = transposed_ifog(cell)  # of() keeps it: already contiguous
+            return cls(FixedProduct.of(transposed.t(), bias, batch_size, "transposed"))
         weight, bias = concatenated(cell)
         return cls(FixedProduct.of(ifog(weight), ifog(bias), batch_size))
 

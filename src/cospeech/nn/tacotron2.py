@@ -373,7 +373,7 @@ class Decoder(nn.Module):
             generator: Random source for prenet dropout and scheduled sampling.
             keep_alignments: Return the ``(B, T, T)`` attention weights.
             cells: Without autograd, the cells to run, from :meth:`inference_cells` (default:
-                built for this call). Building them copies the cells' weights (about 60 ms at
+                built for this call). Building them copies the cells' weights (about 45 ms at
                 the preset's size on 2 cores), so callers generating many short clips build
                 them once; they are a copy: rebuild after the weights change.
 
