@@ -98,7 +98,8 @@ class _BufferedPrenet:
     """
 
     def __init__(self, prenet: Prenet, rows: int, like: Tensor) -> None:
-        layers = [layer for layer in prenet.layers if isinstance(layer, nn.Linear)]  # all
+        # Every layer is one (inference_run checks); the filter tells the type checker.
+        layers = [layer for layer in prenet.layers if isinstance(layer, nn.Linear)]
         self.layers: list[LinearRun] = [linear_run(layer, rows) for layer in layers]
         self.hidden = [like.new_empty(rows, layer.out_features) for layer in layers[:-1]]
         self.p = prenet.p

@@ -38,9 +38,8 @@ MIN_WEIGHTS = 1 << 19
 
 Quantising the input and calling the int8 kernel cost a fixed 20 us or so per call, more than a
 small fp32 product takes: at batch one on 2 cores (Intel Xeon), 256 x 256 took 20 us in int8
-against 10 in fp32, 512 x 512 22 against 17, 1024 x 1024 26 against 57. In the preset's decoder
-the int8 prenet and projection cost a 60-s clip's generation about 30 us per step more than
-float ones.
+against 10 in fp32, 512 x 512 22 against 17, 1024 x 1024 26 against 57. The preset's prenet
+took 46 us in int8 against 23 in fp32, its projection 21 against 12.
 """
 
 M = TypeVar("M", bound=nn.Module)
