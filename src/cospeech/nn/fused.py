@@ -79,6 +79,9 @@ def lstm_gates(gates: Tensor, c: Tensor) -> tuple[Tensor, Tensor]:
     return torch.sigmoid(o) * torch.tanh(c), c
 
 
+_IFOG = (0, 1, 3, 2)  # nn.LSTMCell's gate blocks i, f, g, o, taken as i, f, o, g
+
+
 def ifog(rows: Tensor) -> Tensor:
     """nn.LSTMCell's gate blocks ``[i, f, g, o]`` (along dim 0) reordered as ``[i, f, o, g]``.
 
@@ -86,8 +89,8 @@ def ifog(rows: Tensor) -> Tensor:
     (:func:`ifog_gates`): at batch one, each small operation costs about as much as its
     arithmetic.
     """
-    i, f, g, o = rows.chunk(4, 0)
-    return torch.cat([i, f, o, g], 0)
+    blocks = rows.chunk(4, 0)
+    return torch.cat([blocks[k] for k in _IFOG], 0)
 
 
 def ifog_gates(gates: Tensor, c: Tensor) -> tuple[Tensor, Tensor]:
@@ -127,7 +130,7 @@ def transposed_ifog(cell: nn.LSTMCell) -> tuple[Tensor, Tensor]:
     hidden, inputs = cell.hidden_size, cell.input_size
     with torch.no_grad():
         weight = cell.weight_hh.new_empty(inputs + hidden, 4 * hidden)
-        for to, source in enumerate((0, 1, 3, 2)):  # nn.LSTMCell's i, f, g, o as i, f, o, g
+        for to, source in enumerate(_IFOG):
             rows, columns = (
                 slice(source * hidden, (source + 1) * hidden),
                 slice(to * hidden, (to + 1) * hidden),

@@ -72,10 +72,10 @@ class Prenet(nn.Module):
         A subclass with a ``forward`` of its own, or layers other than ``nn.Linear`` (int8
         ones), are called as they are.
         """
-        linear = all(isinstance(layer, nn.Linear) for layer in self.layers)
-        if type(self).forward is not Prenet.forward or not linear:
+        layers = [layer for layer in self.layers if isinstance(layer, nn.Linear)]
+        if type(self).forward is not Prenet.forward or len(layers) < len(self.layers):
             return _ModulePrenet(self)
-        return _BufferedPrenet(self, rows, like)
+        return _BufferedPrenet(layers, self.p, rows, like)
 
 
 class _ModulePrenet:
@@ -97,12 +97,10 @@ class _BufferedPrenet:
     :func:`~cospeech.nn.product.linear_run` runs them (equal to ``F.linear`` to rounding).
     """
 
-    def __init__(self, prenet: Prenet, rows: int, like: Tensor) -> None:
-        # Every layer is one (inference_run checks); the filter tells the type checker.
-        layers = [layer for layer in prenet.layers if isinstance(layer, nn.Linear)]
+    def __init__(self, layers: list[nn.Linear], p: float, rows: int, like: Tensor) -> None:
         self.layers: list[LinearRun] = [linear_run(layer, rows) for layer in layers]
         self.hidden = [like.new_empty(rows, layer.out_features) for layer in layers[:-1]]
-        self.p = prenet.p
+        self.p = p
 
     def __call__(
         self, x: Tensor, out: Tensor, dropout: bool, generator: torch.Generator | None
