@@ -120,6 +120,10 @@ def main() -> None:
     short = tuple(t[:2, :30] if t.dim() > 1 else t[:2].clamp(max=30) for t in batch)
     for model in (ours, seed):  # warm-up: first calls pay for library initialisation
         step_seconds(model, short, 1)  # type: ignore[arg-type]
+    # The warm-up's Adam steps (lr 1e-9) move each copy by about 1e-9, the weights whose
+    # gradient is rounding noise (the convolution biases before BatchNorm) in random directions:
+    # over 300 recurrent steps that grew to 3.6e-4 in the gradients (AMD EPYC). Same weights again.
+    seed.load_state_dict(ours.state_dict())
 
     loss_ours, grads_ours = gradients(ours, batch)
     loss_seed, grads_seed = gradients(seed, batch)
