@@ -60,3 +60,17 @@ def test_linear_run_writes_into_the_buffer_and_calls_other_layers_as_they_are():
     assert not isinstance(linear_run(doubled, 3), FixedProduct)
     with torch.no_grad():
         torch.testing.assert_close(linear_run(doubled, 3)(x, out[:3]), doubled(x))
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.bfloat16])
+def test_the_pick_runs_in_every_dtype(dtype):
+    # oneDNN's bfloat16 kernels need AVX-512 where its fp32 ones do not: the pick must not
+    # choose a layout that cannot run in the weight's dtype.
+    torch.manual_seed(0)
+    weight, x = torch.randn(12, 7, dtype=dtype), torch.randn(8, 7, dtype=dtype)
+    product = FixedProduct.of(weight, None, 8)
+    assert product.kind == ("onednn" if onednn_available(dtype) else "left")
+    torch.testing.assert_close(product(x), x @ weight.t())
+    if not onednn_available(dtype):
+        with pytest.raises(ValueError, match="does not run in"):
+            FixedProduct.of(weight, None, 8, "onednn")

@@ -70,9 +70,10 @@ class _FixedWeightProduct(torch.autograd.Function):
     """``x W^T + b`` for a detached ``W``; the output's gradient flows to ``x`` and to ``sink``.
 
     ``sink`` (a zero slice of the weight-gradient sink) is not read: it only routes the gates'
-    gradient to :class:`_WeightGradientSink`. Both products run weights-first, the faster MKL
-    layout for a few rows (2 cores, 16 x 2560 by 2560 x 4096: 2.3 ms forward and 2.0 ms
-    backward, against 3.3 and 2.8 ms for autograd's ``x W^T`` and ``g W``).
+    gradient to :class:`_WeightGradientSink`. Both products are :class:`FixedProduct` objects laid
+    out for a few rows (2 cores, 16 x 2560 by 2560 x 4096 on an AVX2 AMD EPYC: oneDNN's packed
+    weights 2.8 ms, MKL's weights-first 3.3, autograd's ``x W^T`` 6.3;
+    ``benchmarks/bench_product.py``).
     """
 
     @staticmethod
@@ -115,11 +116,12 @@ class DeferredLSTMCell:
             dtype = torch.get_autocast_dtype(device)
         weight, bias = concatenated(cell, projected)  # (4H, K), (4H,)
         weight = weight.to(dtype)
-        # Weights first, not oneDNN's packed layout: that one is faster alone (16 rows: 2.1 vs
-        # 2.9 ms, benchmarks/bench_product.py) but was no faster inside a training step
-        # (interleaved A/B at the preset's size), and packing copies the weights per pass.
-        self._product = FixedProduct.of(weight, bias.to(dtype), batch, "left")
-        self._backward = FixedProduct.of(weight.t(), None, batch, "left")
+        # The fastest layout for the batch's rows (oneDNN's packed weights on most CPUs, packed
+        # once per pass): inside a full-size training step on an AVX2 AMD EPYC it made forward
+        # and backward 1.14x faster than MKL's weights-first layout (interleaved A/B, 8.37 vs
+        # 9.73 s best of six), on an AVX-512 Xeon no different.
+        self._product = FixedProduct.of(weight, bias.to(dtype), batch)
+        self._backward = FixedProduct.of(weight.t(), None, batch)
         sink = _WeightGradientSink.apply(  # type: ignore[no-untyped-call]
             cell.weight_ih,
             cell.weight_hh,

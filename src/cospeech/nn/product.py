@@ -32,17 +32,21 @@ _SMALL = 1 << 20
 
 
 @cache
-def onednn_available() -> bool:
-    """Whether oneDNN's packed linear runs here (probed once on a small product)."""
+def onednn_available(dtype: torch.dtype = torch.float32) -> bool:
+    """Whether oneDNN's packed linear runs here in ``dtype`` (probed once on a small product).
+
+    Per dtype: its bfloat16 kernels need AVX-512 or AVX-NE-CONVERT, which an AVX2-only CPU
+    (this project's AMD EPYC machine) lacks while its fp32 ones run.
+    """
     if not torch.backends.mkldnn.is_available():  # type: ignore[no-untyped-call]
         return False
     try:
-        weight, x = torch.ones(8, 4), torch.ones(2, 4)
+        weight, x = torch.ones(8, 4, dtype=dtype), torch.ones(2, 4, dtype=dtype)
         packed = torch.ops.mkldnn._reorder_linear_weight(weight, 2)
         out = torch.ops.mkldnn._linear_pointwise(x, packed, None, "none", [], "")
     except (AttributeError, RuntimeError):
         return False
-    return bool(torch.equal(out, torch.full((2, 8), 4.0)))
+    return bool(torch.equal(out, torch.full((2, 8), 4.0, dtype=dtype)))
 
 
 @dataclass(frozen=True)
@@ -84,8 +88,8 @@ class FixedProduct:
         if kind == "transposed":
             return cls(weight.t().contiguous(), bias, kind, weight.shape[0])
         if kind == "onednn":
-            if not onednn_available():
-                raise ValueError("oneDNN's packed linear is not available on this machine")
+            if not onednn_available(weight.dtype):
+                raise ValueError(f"oneDNN's packed linear does not run in {weight.dtype} here")
             packed = torch.ops.mkldnn._reorder_linear_weight(weight.contiguous(), rows)
             return cls(packed, bias, kind, weight.shape[0])
         if kind == "left":
@@ -100,7 +104,7 @@ class FixedProduct:
             return "left"
         if rows == 1:
             return "transposed"
-        if weight.dtype in (torch.float32, torch.bfloat16) and onednn_available():
+        if weight.dtype in (torch.float32, torch.bfloat16) and onednn_available(weight.dtype):
             return "onednn"
         return "left"
 
