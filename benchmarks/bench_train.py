@@ -1,9 +1,11 @@
 """Training steps at the preset's full size: cospeech against the seed's way, in one run.
 
     python benchmarks/bench_train.py [--batch 16] [--frames 300] [--repeat 3] [--device cpu]
+        [--no-bf16]
 
 A step is a teacher-forced forward pass, the loss (MSE of the decoder and postnet outputs),
-the backward pass and an Adam update, on a batch of random features and motion (all items of
+the backward pass and an Adam update (cospeech's fused, as its training builds it; the
+baseline's plain, as the seed's), on a batch of random features and motion (all items of
 ``--frames``, as training crops are). The baseline (``seedway.py``) trains the seed's way:
 ``nn.LSTMCell`` as it is under autograd (a weight-gradient product and accumulation per cell
 and step), attention over the whole clip masked with a window rebuilt on the host each step.
@@ -24,6 +26,7 @@ import torch
 from seedway import interleaved, seed_way
 from torch import Tensor
 
+from cospeech.lit.module import adam
 from cospeech.models import Tacotron2Gesture
 
 
@@ -51,9 +54,14 @@ def step_seconds(
     batch: tuple[Tensor, Tensor, Tensor],
     repeat: int,
     bf16: bool = False,
+    optimizer: torch.optim.Optimizer | None = None,
 ) -> float:
-    """Best of ``repeat`` full training steps (the machine is shared: the least disturbed)."""
-    optimizer = torch.optim.Adam(model.parameters(), lr=1e-9)  # tiny: the weights stay put
+    """Best of ``repeat`` full training steps (the machine is shared: the least disturbed).
+
+    ``optimizer``: default plain Adam, as the seed's code trains.
+    """
+    if optimizer is None:
+        optimizer = torch.optim.Adam(model.parameters(), lr=1e-9)  # tiny: the weights stay put
     best = float("inf")
     for _ in range(repeat):
         sync(batch[0])
@@ -102,6 +110,12 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=300)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--device", default="cpu")
+    parser.add_argument(
+        "--bf16",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="also time bfloat16 autocast (on a CPU without bf16 instructions, minutes a step)",
+    )
     args = parser.parse_args()
     device = torch.device(args.device)
     torch.manual_seed(0)
@@ -118,8 +132,10 @@ def main() -> None:
         torch.randn(*shape, 78, device=device),
     )
     short = tuple(t[:2, :30] if t.dim() > 1 else t[:2].clamp(max=30) for t in batch)
-    for model in (ours, seed):  # warm-up: first calls pay for library initialisation
-        step_seconds(model, short, 1)  # type: ignore[arg-type]
+    # cospeech's Adam as its training builds it (fused), the seed's way plain.
+    ours_adam = adam(ours.parameters(), lr=1e-9, weight_decay=0.0)
+    for model, optimizer in ((ours, ours_adam), (seed, None)):  # warm-up: library initialisation
+        step_seconds(model, short, 1, optimizer=optimizer)  # type: ignore[arg-type]
     # The warm-up's Adam steps (lr 1e-9) move each copy by about 1e-9, the weights whose
     # gradient is rounding noise (the convolution biases before BatchNorm) in random directions:
     # over 300 recurrent steps that grew to 3.6e-4 in the gradients (AMD EPYC). Same weights again.
@@ -138,7 +154,7 @@ def main() -> None:
     # within an hour, and timed one after the other the ratio followed it (1.42-2.17x).
     timed = interleaved(
         {
-            "ours": lambda: (step_seconds(ours, batch, 1), None),
+            "ours": lambda: (step_seconds(ours, batch, 1, optimizer=ours_adam), None),
             "seed": lambda: (step_seconds(seed, batch, 1), None),
         },
         rounds=args.repeat,
@@ -150,7 +166,11 @@ def main() -> None:
     print(f"{'seed way, fp32':>24}{t_seed:>10.2f}{frames / t_seed:>10.0f}{1:>8.2f}")
     print(f"{'cospeech, fp32':>24}{t_ours:>10.2f}{frames / t_ours:>10.0f}{t_seed / t_ours:>8.2f}")
 
-    t_bf16 = step_seconds(ours, batch, args.repeat, bf16=True)
+    if not args.bf16:
+        return
+    t_bf16 = step_seconds(ours, batch, args.repeat, bf16=True, optimizer=adam(
+        ours.parameters(), lr=1e-9, weight_decay=0.0, mixed=True
+    ))  # fmt: skip
     loss_bf16, grads_bf16 = gradients(ours, batch, bf16=True)
     _, _, relative_bf16 = deviation(grads_bf16, grads_ours)
     print(f"{'cospeech, bf16 autocast':>24}{t_bf16:>10.2f}{frames / t_bf16:>10.0f}"

@@ -25,6 +25,7 @@ def test_fit_validate_predict_and_rebuild_from_checkpoint(cache, tmp_path):
     before = [p.detach().clone() for p in module.parameters()]
     trainer.fit(module, dm)
     assert any(not torch.equal(a, b) for a, b in zip(before, module.parameters(), strict=True))
+    assert trainer.optimizers[0].defaults["fused"]  # one kernel for all the parameters
     metrics = trainer.callback_metrics
     assert torch.isfinite(metrics["val/loss"]) and {"val/pose", "val/root_pose"} <= set(metrics)
     predictions = trainer.predict(module, dm.predict_dataloader())
@@ -84,3 +85,25 @@ def test_validation_logs_the_alignment_image(cache, tmp_path):
     tag, image, _ = logger.images[0]
     assert tag == "val/alignment" and image.shape == (1, 599, 599)
     assert image.min() >= 0 and image.max() == 1
+
+
+def test_mixed_precision_with_clipping_keeps_adam_unfused(cache, tmp_path):
+    # Lightning's clipping unscales the gradients itself, which a fused Adam does not allow.
+    config = to_container(load_config("tiny"))
+    dm = GestureDataModule(cache, batch_size=2, crop_frames=20, crops_per_epoch=2)
+    module = GestureModule(network=config["model"]["network"], lr=1e-3)
+    before = [p.detach().clone() for p in module.parameters()]
+    trainer = lightning.Trainer(
+        max_steps=1,
+        precision="bf16-mixed",
+        gradient_clip_val=1.0,
+        logger=False,
+        enable_checkpointing=False,
+        enable_progress_bar=False,
+        enable_model_summary=False,
+        limit_val_batches=0,
+        default_root_dir=tmp_path,
+    )
+    trainer.fit(module, dm)
+    assert not trainer.optimizers[0].defaults["fused"]
+    assert any(not torch.equal(a, b) for a, b in zip(before, module.parameters(), strict=True))
