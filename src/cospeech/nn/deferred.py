@@ -116,12 +116,14 @@ class DeferredLSTMCell:
             dtype = torch.get_autocast_dtype(device)
         weight, bias = concatenated(cell, projected)  # (4H, K), (4H,)
         weight = weight.to(dtype)
-        # The fastest layout for the batch's rows (oneDNN's packed weights on most CPUs, packed
-        # once per pass): inside a full-size training step on an AVX2 AMD EPYC it made forward
-        # and backward 1.14x faster than MKL's weights-first layout (interleaved A/B, 8.37 vs
-        # 9.73 s best of six), on an AVX-512 Xeon no different.
-        self._product = FixedProduct.of(weight, bias.to(dtype), batch)
-        self._backward = FixedProduct.of(weight.t(), None, batch)
+        # In fp32 the fastest layout for the batch's rows (oneDNN's packed weights on most
+        # CPUs, packed once per pass): inside a full-size training step on an AVX2 AMD EPYC it
+        # made forward and backward 1.13x faster than MKL's weights-first layout (median of six
+        # interleaved rounds), on an AVX-512 Xeon no different. Under autocast weights-first,
+        # the layout its timings (benchmarks/RESULTS.md) were measured with.
+        kind = None if dtype == torch.float32 else "left"
+        self._product = FixedProduct.of(weight, bias.to(dtype), batch, kind)
+        self._backward = FixedProduct.of(weight.t(), None, batch, kind)
         sink = _WeightGradientSink.apply(  # type: ignore[no-untyped-call]
             cell.weight_ih,
             cell.weight_hh,
