@@ -6,6 +6,13 @@ from cospeech.data.datamodule import GestureDataModule
 from cospeech.lit import GestureModule
 
 
+def quiet_trainer(root, **options):
+    """A Trainer without progress bar or model summary, writing under ``root``."""
+    return lightning.Trainer(
+        enable_progress_bar=False, enable_model_summary=False, default_root_dir=root, **options
+    )
+
+
 def test_fit_validate_predict_and_rebuild_from_checkpoint(cache, tmp_path):
     config = to_container(load_config("tiny"))
     lightning.seed_everything(0, verbose=False)
@@ -13,14 +20,8 @@ def test_fit_validate_predict_and_rebuild_from_checkpoint(cache, tmp_path):
         cache, batch_size=4, crop_frames=40, crops_per_epoch=8, eval_batch_size=2
     )
     module = GestureModule(network=config["model"]["network"], lr=1e-3)
-    trainer = lightning.Trainer(
-        max_steps=3,
-        logger=False,
-        enable_progress_bar=False,
-        enable_model_summary=False,
-        limit_val_batches=1,
-        default_root_dir=tmp_path,
-        gradient_clip_val=1.0,
+    trainer = quiet_trainer(
+        tmp_path, max_steps=3, logger=False, limit_val_batches=1, gradient_clip_val=1.0
     )
     before = [p.detach().clone() for p in module.parameters()]
     trainer.fit(module, dm)
@@ -71,15 +72,13 @@ def test_validation_logs_the_alignment_image(cache, tmp_path):
         cache, batch_size=2, crop_frames=30, crops_per_epoch=2, eval_batch_size=2
     )
     logger = ImageLogger()
-    trainer = lightning.Trainer(
+    trainer = quiet_trainer(
+        tmp_path,
         max_steps=1,
         logger=logger,
         enable_checkpointing=False,
-        enable_progress_bar=False,
-        enable_model_summary=False,
         limit_val_batches=1,
         num_sanity_val_steps=0,
-        default_root_dir=tmp_path,
     )
     trainer.fit(GestureModule(network=config["model"]["network"]), dm)
     tag, image, _ = logger.images[0]
@@ -93,16 +92,14 @@ def test_mixed_precision_with_clipping_keeps_adam_unfused(cache, tmp_path):
     dm = GestureDataModule(cache, batch_size=2, crop_frames=20, crops_per_epoch=2)
     module = GestureModule(network=config["model"]["network"], lr=1e-3)
     before = [p.detach().clone() for p in module.parameters()]
-    trainer = lightning.Trainer(
+    trainer = quiet_trainer(
+        tmp_path,
         max_steps=1,
         precision="bf16-mixed",
         gradient_clip_val=1.0,
         logger=False,
         enable_checkpointing=False,
-        enable_progress_bar=False,
-        enable_model_summary=False,
         limit_val_batches=0,
-        default_root_dir=tmp_path,
     )
     trainer.fit(module, dm)
     assert not trainer.optimizers[0].defaults["fused"]
