@@ -6,7 +6,7 @@ import torch
 from cospeech.models import Tacotron2Gesture
 from cospeech.nn.attention import ATTENTIONS, LocalityConstrainedAttention
 from cospeech.nn.attention.sliding import SlidingWindowRun
-from cospeech.nn.fused import ifog_gates
+from cospeech.nn.fused import FusedLSTMCell, ifog_gates
 from cospeech.nn.gates import GateBuffer
 from cospeech.nn.prenet import Prenet
 from cospeech.nn.product import KINDS, FixedProduct, onednn_available
@@ -101,9 +101,34 @@ def test_free_run_with_int8_cells_and_cells_built_once():
     assert torch.equal(again, free)  # the cells keep no state between calls
 
 
+def transposed_cells(model):
+    """Batch-one fused cells in the transposed layout, the one that splits the context out."""
+    decoder = model.decoder
+    return tuple(
+        FusedLSTMCell.of(c, 1, "transposed") for c in (decoder.attention_rnn, decoder.decoder_rnn)
+    )
+
+
+@pytest.mark.parametrize("layout", ["transposed", "onednn"])
+def test_free_run_at_batch_one_in_either_fp32_layout(layout):
+    if layout == "onednn" and not onednn_available():
+        pytest.skip("no oneDNN here")
+    model = small_model()
+    decoder = model.decoder
+    cells = tuple(
+        FusedLSTMCell.of(c, 1, layout) for c in (decoder.attention_rnn, decoder.decoder_rnn)
+    )
+    memory, lengths = torch.randn(1, 30, ENCODER), torch.tensor([30])
+    (free, _), (stepwise, _) = both_ways(model, memory, lengths, cells=cells)
+    torch.testing.assert_close(free, stepwise, atol=1e-6, rtol=1e-6)
+
+
 @pytest.mark.parametrize("int8", [False, True], ids=["fp32", "int8"])
 @pytest.mark.parametrize("batch", [1, 2])
 def test_cells_take_the_context_from_the_projected_memory_at_batch_one(monkeypatch, batch, int8):
+    import cospeech.nn.product as product
+
+    monkeypatch.setattr(product, "intel_cpu", lambda: True)  # fp32's transposed layout splits
     float_model = small_model()
     model = quantize(float_model) if int8 else float_model
     attends = []
@@ -128,7 +153,7 @@ def test_cells_take_the_context_from_the_projected_memory_at_batch_one(monkeypat
 
 def test_fp32_cells_built_once_keep_their_context_split():
     model = small_model()
-    cells = model.decoder.inference_cells(1)
+    cells = transposed_cells(model)
     memory, lengths = torch.randn(1, 30, ENCODER), torch.tensor([30])
     (first, _), (stepwise, _) = both_ways(model, memory, lengths, cells=cells)
     torch.testing.assert_close(first, stepwise, atol=1e-6, rtol=1e-6)

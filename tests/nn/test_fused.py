@@ -62,5 +62,5 @@ def test_one_pass_transposed_weight_is_the_reordered_concatenation(bias):
     assert transposed.is_contiguous() and not transposed.requires_grad
     assert torch.equal(transposed, ifog(weight).t())
     assert torch.equal(got_bias, ifog(expected_bias))
-    product = FusedLSTMCell.of(cell, 1).product
+    product = FusedLSTMCell.of(cell, 1, "transposed").product
     assert product.kind == "transposed" and torch.equal(product.weight, transposed)

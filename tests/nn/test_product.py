@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from cospeech.nn.product import KINDS, FixedProduct, linear_run, onednn_available
+from cospeech.nn.product import KINDS, FixedProduct, intel_cpu, linear_run, onednn_available
 
 
 @pytest.mark.parametrize("bias", [True, False], ids=["bias", "no-bias"])
@@ -23,7 +23,8 @@ def test_every_layout_equals_linear(kind, built_for, rows, bias):
 
 def test_the_pick_and_its_errors():
     weight = torch.randn(4, 3)
-    assert FixedProduct.of(weight, None, 1).kind == "transposed"
+    one_row = "transposed" if intel_cpu() or not onednn_available() else "onednn"
+    assert FixedProduct.of(weight, None, 1).kind == one_row
     several = FixedProduct.of(weight, None, 8).kind
     assert several == ("onednn" if onednn_available() else "left")
     assert FixedProduct.of(weight.double(), None, 8).kind == "left"  # oneDNN: fp32 and bf16
@@ -74,3 +75,31 @@ def test_the_pick_runs_in_every_dtype(dtype):
     if not onednn_available(dtype):
         with pytest.raises(ValueError, match="does not run in"):
             FixedProduct.of(weight, None, 8, "onednn")
+
+
+@pytest.mark.parametrize(
+    ("text", "intel"),
+    [
+        ("processor\t: 0\nvendor_id\t: GenuineIntel\n", True),
+        ("processor\t: 0\nvendor_id\t: AuthenticAMD\n", False),
+        ("processor\t: 0\n", True),  # no vendor: MKL's layout, as before
+    ],
+)
+def test_the_cpu_vendor(tmp_path, text, intel):
+    cpuinfo = tmp_path / "cpuinfo"
+    cpuinfo.write_text(text)
+    assert intel_cpu(cpuinfo) is intel
+    assert intel_cpu(tmp_path / "missing") is True
+
+
+def test_one_row_takes_onednn_off_intel(monkeypatch):
+    # MKL's one-row kernels are its best on Intel CPUs only (an AVX2 AMD EPYC: oneDNN's packed
+    # weight made generation 1.09-1.17x faster).
+    import cospeech.nn.product as product
+
+    weight = torch.randn(12, 7)
+    monkeypatch.setattr(product, "intel_cpu", lambda: True)
+    assert FixedProduct.fastest(weight, 1) == "transposed"
+    monkeypatch.setattr(product, "intel_cpu", lambda: False)
+    assert FixedProduct.fastest(weight, 1) == ("onednn" if onednn_available() else "transposed")
+    assert FixedProduct.fastest(weight.bfloat16(), 1) == "transposed"

@@ -147,8 +147,9 @@ class FusedLSTMCell:
 
     ``[W_ih | W_hh]`` with its gate rows in :func:`ifog` order, stored the way the batch size
     it is built for multiplies fastest (:class:`~cospeech.nn.product.FixedProduct`: for one
-    row, a matrix-vector product reading the transposed weight, 1.6 ms vs 2.2 ms untransposed
-    at 2560 x 4096 on 2 cores; for several rows oneDNN's packed weight). Any batch size works.
+    row on an Intel CPU, a matrix-vector product reading the transposed weight, 1.6 ms vs
+    2.2 ms untransposed at 2560 x 4096 on 2 cores; otherwise oneDNN's packed weight). Any batch
+    size works; only the transposed layout splits the context out (:meth:`split_context`).
 
     Args:
         product: ``x -> x [W_ih | W_hh]^T + b_ih + b_hh``.
@@ -160,13 +161,18 @@ class FusedLSTMCell:
     )
 
     @classmethod
-    def of(cls, cell: nn.LSTMCell, batch_size: int = 1) -> FusedLSTMCell:
-        """Fuses ``cell``'s current parameters (a copy: rebuild after training steps)."""
-        if FixedProduct.fastest(cell.weight_hh, batch_size) == "transposed":
+    def of(cls, cell: nn.LSTMCell, batch_size: int = 1, kind: str | None = None) -> FusedLSTMCell:
+        """Fuses ``cell``'s current parameters (a copy: rebuild after training steps).
+
+        ``kind`` forces the product's layout (:class:`~cospeech.nn.product.FixedProduct`;
+        None: the fastest here for ``batch_size`` rows).
+        """
+        kind = kind or FixedProduct.fastest(cell.weight_hh, batch_size)
+        if kind == "transposed":
             transposed, bias = transposed_ifog(cell)  # of() keeps it: already contiguous
             return cls(FixedProduct.of(transposed.t(), bias, batch_size, "transposed"))
         weight, bias = concatenated(cell)
-        return cls(FixedProduct.of(ifog(weight), ifog(bias), batch_size))
+        return cls(FixedProduct.of(ifog(weight), ifog(bias), batch_size, kind))
 
     def project(self, first: Tensor) -> Tensor:
         """The first input block as it is: the fused product takes the raw inputs."""
@@ -187,9 +193,10 @@ class FusedLSTMCell:
     def split_context(self, start: int, stop: int) -> FusedContextSplit | None:
         """Input columns ``start:stop`` taken out (:mod:`cospeech.nn.context_split`).
 
-        Only the one-row layout splits. Built once per column range and kept (the other rows
-        are copied side by side: 55 MB for the preset's two cells, besides the 71 MB of the
-        fused weights), so cells built once, as ``Generator`` keeps them, copy them once.
+        Only the transposed layout (one row, on an Intel CPU) splits. Built once per column
+        range and kept (the other rows are copied side by side: 55 MB for the preset's two
+        cells, besides the 71 MB of the fused weights), so cells built once, as ``Generator``
+        keeps them, copy them once.
         """
         if self.product.kind != "transposed":
             return None

@@ -4,7 +4,9 @@ The decoder's cells multiply a few rows (the batch) by a large weight at every s
 of times per sequence with the same weight. The fastest CPU kernel depends on the row count
 (measured on 2 cores, 16 x 2560 by 2560 x 4096, fp32; ``benchmarks/RESULTS.md``):
 
-- one row: MKL's matrix-vector product on the transposed weight (bound by reading it);
+- one row, on an Intel CPU: MKL's matrix-vector product on the transposed weight (bound by
+  reading it); on other CPUs MKL runs slower kernels, and oneDNN's packed weight is faster
+  (an AVX2 AMD EPYC: a 60-s clip generated 1.09-1.17x faster);
 - several rows on a CPU with oneDNN: its linear on a weight packed once into its blocked
   layout, 1.2-1.3x faster than MKL's best layout at 16 to 40 rows, with the same fp32
   arithmetic. PyTorch exposes that kernel only as the ``torch.ops.mkldnn`` operators its
@@ -17,12 +19,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 from typing import Protocol
 
 import torch
 from torch import Tensor, nn
 
-__all__ = ["KINDS", "FixedProduct", "LinearRun", "linear_run", "onednn_available"]
+__all__ = ["KINDS", "FixedProduct", "LinearRun", "intel_cpu", "linear_run", "onednn_available"]
 
 KINDS = ("transposed", "left", "onednn")
 
@@ -47,6 +50,23 @@ def onednn_available(dtype: torch.dtype = torch.float32) -> bool:
     except (AttributeError, RuntimeError):
         return False
     return bool(torch.equal(out, torch.full((2, 8), 4.0, dtype=dtype)))
+
+
+@cache
+def intel_cpu(cpuinfo: Path = Path("/proc/cpuinfo")) -> bool:
+    """Whether this is an Intel CPU, whose MKL kernels are its fastest at one row.
+
+    Read from ``cpuinfo``'s ``vendor_id``; where it cannot be read, assumed (MKL's layout,
+    the pick before the vendor was looked at).
+    """
+    try:
+        with cpuinfo.open() as lines:
+            for line in lines:
+                if line.startswith("vendor_id"):
+                    return "GenuineIntel" in line
+    except OSError:
+        pass
+    return True
 
 
 @dataclass(frozen=True)
@@ -103,6 +123,8 @@ class FixedProduct:
         if weight.device.type != "cpu":
             return "left"
         if rows == 1:
+            if weight.dtype == torch.float32 and not intel_cpu() and onednn_available():
+                return "onednn"
             return "transposed"
         if weight.dtype in (torch.float32, torch.bfloat16) and onednn_available(weight.dtype):
             return "onednn"
