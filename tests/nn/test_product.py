@@ -94,7 +94,7 @@ def test_the_cpu_vendor(tmp_path, text, intel):
 
 def test_one_row_takes_onednn_off_intel(monkeypatch):
     # MKL's one-row kernels are its best on Intel CPUs only (an AVX2 AMD EPYC: oneDNN's packed
-    # weight made generation 1.09-1.17x faster).
+    # weight made a 30-s clip at batch one 1.14x faster).
     import cospeech.nn.product as product
 
     weight = torch.randn(12, 7)

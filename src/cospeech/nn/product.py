@@ -6,7 +6,7 @@ of times per sequence with the same weight. The fastest CPU kernel depends on th
 
 - one row, on an Intel CPU: MKL's matrix-vector product on the transposed weight (bound by
   reading it); on other CPUs MKL runs slower kernels, and oneDNN's packed weight is faster
-  (an AVX2 AMD EPYC: a 60-s clip generated 1.09-1.17x faster);
+  (an AVX2 AMD EPYC: a 30-s clip at batch one generated 1.14x faster, best of eight);
 - several rows on a CPU with oneDNN: its linear on a weight packed once into its blocked
   layout, 1.2-1.3x faster than MKL's best layout at 16 to 40 rows, with the same fp32
   arithmetic. PyTorch exposes that kernel only as the ``torch.ops.mkldnn`` operators its
