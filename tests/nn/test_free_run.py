@@ -101,11 +101,11 @@ def test_free_run_with_int8_cells_and_cells_built_once():
     assert torch.equal(again, free)  # the cells keep no state between calls
 
 
-def transposed_cells(model):
-    """Batch-one fused cells in the transposed layout, the one that splits the context out."""
+def batch_one_cells(model, layout="transposed"):
+    """Batch-one fused cells in ``layout`` (the transposed one splits the context out)."""
     decoder = model.decoder
     return tuple(
-        FusedLSTMCell.of(c, 1, "transposed") for c in (decoder.attention_rnn, decoder.decoder_rnn)
+        FusedLSTMCell.of(c, 1, layout) for c in (decoder.attention_rnn, decoder.decoder_rnn)
     )
 
 
@@ -114,10 +114,7 @@ def test_free_run_at_batch_one_in_either_fp32_layout(layout):
     if layout == "onednn" and not onednn_available():
         pytest.skip("no oneDNN here")
     model = small_model()
-    decoder = model.decoder
-    cells = tuple(
-        FusedLSTMCell.of(c, 1, layout) for c in (decoder.attention_rnn, decoder.decoder_rnn)
-    )
+    cells = batch_one_cells(model, layout)
     memory, lengths = torch.randn(1, 30, ENCODER), torch.tensor([30])
     (free, _), (stepwise, _) = both_ways(model, memory, lengths, cells=cells)
     torch.testing.assert_close(free, stepwise, atol=1e-6, rtol=1e-6)
@@ -153,7 +150,7 @@ def test_cells_take_the_context_from_the_projected_memory_at_batch_one(monkeypat
 
 def test_fp32_cells_built_once_keep_their_context_split():
     model = small_model()
-    cells = transposed_cells(model)
+    cells = batch_one_cells(model)
     memory, lengths = torch.randn(1, 30, ENCODER), torch.tensor([30])
     (first, _), (stepwise, _) = both_ways(model, memory, lengths, cells=cells)
     torch.testing.assert_close(first, stepwise, atol=1e-6, rtol=1e-6)
