@@ -168,9 +168,8 @@ def main() -> None:
 
     if not args.bf16:
         return
-    t_bf16 = step_seconds(ours, batch, args.repeat, bf16=True, optimizer=adam(
-        ours.parameters(), lr=1e-9, weight_decay=0.0, mixed=True
-    ))  # fmt: skip
+    bf16_adam = adam(ours.parameters(), lr=1e-9, weight_decay=0.0, mixed=True)  # as training's
+    t_bf16 = step_seconds(ours, batch, args.repeat, bf16=True, optimizer=bf16_adam)
     loss_bf16, grads_bf16 = gradients(ours, batch, bf16=True)
     _, _, relative_bf16 = deviation(grads_bf16, grads_ours)
     print(f"{'cospeech, bf16 autocast':>24}{t_bf16:>10.2f}{frames / t_bf16:>10.0f}"
