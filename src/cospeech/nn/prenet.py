@@ -15,6 +15,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
+from cospeech.nn.dropout import keep_mask
 from cospeech.nn.product import LinearRun, linear_run
 
 __all__ = ["Prenet", "PrenetRun"]
@@ -62,7 +63,7 @@ class Prenet(nn.Module):
         for layer in self.layers:
             x = F.relu(layer(x))
             if dropout and self.p > 0:
-                keep = torch.empty_like(x).bernoulli_(1 - self.p, generator=generator)
+                keep = keep_mask(x, 1 - self.p, generator)
                 x = x * keep / (1 - self.p)
         return x
 
@@ -108,5 +109,5 @@ class _BufferedPrenet:
         for layer, into in zip(self.layers, [*self.hidden, out], strict=True):
             x = torch.relu_(layer(x, into))
             if dropout and self.p > 0:
-                keep = torch.empty_like(x).bernoulli_(1 - self.p, generator=generator)
+                keep = keep_mask(x, 1 - self.p, generator)
                 x.mul_(keep).div_(1 - self.p)

@@ -17,6 +17,7 @@ from torch import Tensor, nn
 
 from cospeech.nn.attention.base import Attention, AttentionState, length_mask
 from cospeech.nn.deferred import DeferredLSTMCell
+from cospeech.nn.dropout import dropout
 from cospeech.nn.free_run import free_run
 from cospeech.nn.fused import CellRun, InferenceCell, fused_run
 from cospeech.nn.prenet import Prenet
@@ -130,7 +131,7 @@ class Encoder(PaddingMasked):
         valid = length_mask(lengths.to(inputs.device), inputs.shape[1])[:, None]
         x = self.prenet(inputs, prenet_dropout, generator).transpose(1, 2)
         for conv in self.convolutions:
-            x = F.dropout(F.relu(conv(self.mask_padding(x, valid))), self.dropout, self.training)
+            x = dropout(F.relu(conv(self.mask_padding(x, valid))), self.dropout, self.training)
         packed = nn.utils.rnn.pack_padded_sequence(
             x.transpose(1, 2), lengths.cpu(), batch_first=True, enforce_sorted=False
         )
@@ -179,7 +180,7 @@ class Postnet(PaddingMasked):
             y = conv(y if valid is None else self.mask_padding(y, valid))
             if i < len(self.convolutions) - 1:
                 y = torch.tanh(y)
-            y = F.dropout(y, self.dropout, self.training)
+            y = dropout(y, self.dropout, self.training)
         return y.transpose(1, 2)
 
 
@@ -305,8 +306,8 @@ class Decoder(nn.Module):
             )
         else:
             h, c = cells[0]((frame, state.context), (state.attention_hidden, state.attention_cell))
-        h = F.dropout(h, self.p_attention_dropout, self.training)
-        c = F.dropout(c, self.p_attention_dropout, self.training)
+        h = dropout(h, self.p_attention_dropout, self.training)
+        c = dropout(c, self.p_attention_dropout, self.training)
         context, weights, attention = self.attention(
             h, memory, processed_memory, state.attention, step, lengths
         )
@@ -316,8 +317,8 @@ class Decoder(nn.Module):
             )
         else:
             dh, dc = cells[1]((h, context), (state.decoder_hidden, state.decoder_cell))
-        dh = F.dropout(dh, self.p_decoder_dropout, self.training)
-        dc = F.dropout(dc, self.p_decoder_dropout, self.training)
+        dh = dropout(dh, self.p_decoder_dropout, self.training)
+        dc = dropout(dc, self.p_decoder_dropout, self.training)
         output = self.projection(torch.cat([dh, context], -1))
         return output, weights, DecoderState(h, c, dh, dc, context, attention)
 
