@@ -171,3 +171,24 @@ def test_under_bfloat16_autocast_the_gradients_are_as_close_to_fp32_as_autograds
     theirs = float((gradient(reference, bf16=True) - fp32).norm() / fp32.norm())
     mine = float((gradient(ours, bf16=True) - fp32).norm() / fp32.norm())
     assert mine < max(1.5 * theirs, 0.02), (mine, theirs)
+
+
+def test_deferred_cell_with_its_whole_input_projected_equals_autograd():
+    """projected == input_size: the steps multiply only their hidden state."""
+    torch.manual_seed(0)
+    cell = nn.LSTMCell(6, 5)
+    steps, batch = 4, 2
+    inputs = torch.randn(batch, steps, 6, requires_grad=True)
+
+    def run(deferred: bool) -> list[Tensor]:
+        state = (torch.zeros(batch, 5), torch.zeros(batch, 5))
+        runner = DeferredLSTMCell(cell, steps, batch, projected=6) if deferred else None
+        projected = runner.project(inputs).unbind(1) if runner else inputs.unbind(1)
+        total = torch.zeros(())
+        for t in range(steps):
+            state = runner((projected[t],), state) if runner else cell(projected[t], state)
+            total = total + (state[0] * (t + 1)).sum() + state[1].sum()
+        return list(torch.autograd.grad(total, [inputs, *cell.parameters()]))
+
+    for got, expected in zip(run(deferred=True), run(deferred=False), strict=True):
+        close(got, expected)

@@ -5,7 +5,7 @@ import torch
 import torch.nn.functional as F
 
 import cospeech.nn.dropout as module
-from cospeech.nn.dropout import dropout, keep_mask, uniform_draws_bernoulli
+from cospeech.nn.dropout import dropout, dropout_noise, keep_mask, uniform_draws_bernoulli
 
 SHAPES = {
     "small": (3, 5),  # below the size where the uniform draw pays: bernoulli_
@@ -79,3 +79,26 @@ def test_the_probe_tells_whether_the_uniform_draw_is_bernoulli_here():
 def test_no_probe_off_the_cpu():
     assert uniform_draws_bernoulli("cuda", torch.float32) is False
     assert uniform_draws_bernoulli("meta", torch.float32) is False
+
+
+@pytest.mark.parametrize("p", [0.1, 0.5])
+@pytest.mark.parametrize("name", list(SHAPES))
+def test_dropout_noise_times_x_is_f_dropout_with_the_same_draws(name, p):
+    x = shaped(name, torch.float32)
+    torch.manual_seed(2)
+    noise = dropout_noise(x, p)
+    after = torch.rand(3)
+    torch.manual_seed(2)
+    expected = F.dropout(x, p, True)
+    assert noise is not None
+    assert torch.equal(x * noise, expected)
+    assert torch.equal(after, torch.rand(3))
+
+
+def test_dropout_noise_at_the_ends_and_outside_training():
+    x = torch.randn(4, 5)
+    assert dropout_noise(x, 0.5, training=False) is None
+    assert dropout_noise(x, 0.0) is None
+    assert torch.equal(x * dropout_noise(x, 1.0), F.dropout(x, 1.0, True))  # type: ignore[operator]
+    with pytest.raises(ValueError, match=r"between 0 and 1, but got 1\.5"):
+        dropout_noise(x, 1.5)

@@ -99,12 +99,13 @@ class DeferredLSTMCell:
         cell: The cell whose parameters receive the gradients.
         steps: Steps the sequence will run.
         batch: Rows per step.
-        projected: Width of the first input block given to :meth:`project` instead (0: none).
+        projected: Width of the first input block given to :meth:`project` instead (0: none;
+            the whole input: each step multiplies only its hidden state).
     """
 
     def __init__(self, cell: nn.LSTMCell, steps: int, batch: int, projected: int = 0) -> None:
-        if not 0 <= projected < cell.input_size:
-            raise ValueError(f"projected must be in [0, {cell.input_size}), got {projected}")
+        if not 0 <= projected <= cell.input_size:
+            raise ValueError(f"projected must be in [0, {cell.input_size}], got {projected}")
         self.cell = cell
         self.projected = projected
         self._inputs: list[Tensor] = []

@@ -22,7 +22,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor
 
-__all__ = ["dropout", "keep_mask", "uniform_draws_bernoulli"]
+__all__ = ["dropout", "dropout_noise", "keep_mask", "uniform_draws_bernoulli"]
 
 # Where bernoulli_ is as fast: 4 K elements at p = 0.5 took 67 us with it, 39 drawn uniform;
 # at p = 0.9, 36 and 39 (16 K: 126 and 115).
@@ -85,4 +85,34 @@ def dropout(x: Tensor, p: float, training: bool = True) -> Tensor:
     if not training or not 0.0 < p < 1.0 or x.device.type != "cpu":
         return F.dropout(x, p, training)  # on GPUs a fused kernel, with masks of its own
     # F.dropout's CPU arithmetic: the mask scaled in place, then one product (its backward too).
-    return x * keep_mask(x, 1.0 - p).div_(1.0 - p)
+    return x * _cpu_noise(x, p)
+
+
+def dropout_noise(like: Tensor, p: float, training: bool = True) -> Tensor | None:
+    """What ``F.dropout`` multiplies a tensor like ``like`` by, drawn now (None: nothing).
+
+    ``x * dropout_noise(x, p)`` is ``F.dropout(x, p)`` bit for bit, with the same random
+    numbers drawn, so a caller can draw a later dropout's mask in an earlier one's order.
+
+    Args:
+        like: A tensor of the shape, layout, dtype and device of the one to drop out.
+        p: Probability of an element being zeroed.
+        training: Apply it (False: None).
+
+    Raises:
+        ValueError: ``p`` outside ``[0, 1]``.
+    """
+    if not 0.0 <= p <= 1.0:
+        raise ValueError(f"dropout probability has to be between 0 and 1, but got {p}")
+    if not training or p == 0.0:
+        return None
+    if p == 1.0:
+        return torch.zeros_like(like)
+    if like.device.type != "cpu":  # the fused kernel's own masks, on ones: its scale
+        return F.dropout(torch.ones_like(like), p, True)
+    return _cpu_noise(like, p)
+
+
+def _cpu_noise(like: Tensor, p: float) -> Tensor:
+    """F.dropout's CPU noise: the keep mask divided in place by the keep probability."""
+    return keep_mask(like, 1.0 - p).div_(1.0 - p)

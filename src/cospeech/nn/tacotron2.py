@@ -21,6 +21,7 @@ from cospeech.nn.dropout import dropout
 from cospeech.nn.free_run import free_run
 from cospeech.nn.fused import CellRun, InferenceCell, fused_run
 from cospeech.nn.prenet import Prenet
+from cospeech.nn.teacher_forced import teacher_forced
 
 __all__ = [
     "Conv1dBlock",
@@ -263,15 +264,36 @@ class Decoder(nn.Module):
         prenet frames' share of its gates precomputed (:mod:`cospeech.nn.deferred`). Cells that
         are not ``nn.LSTMCell`` run as they are.
         """
-        cells = (self.attention_rnn, self.decoder_rnn)
-        if not all(type(cell) is nn.LSTMCell for cell in cells):
+        if not self.plain_cells:
             return None
-        prenet_dim = self.attention_rnn.input_size - self.decoder_rnn.input_size
-        prenet_dim += self.attention_rnn.hidden_size  # input: prenet frame + context
         return (
-            DeferredLSTMCell(self.attention_rnn, steps, batch_size, projected=prenet_dim),
+            DeferredLSTMCell(self.attention_rnn, steps, batch_size, projected=self.prenet_width),
             DeferredLSTMCell(self.decoder_rnn, steps, batch_size),
         )
+
+    @property
+    def plain_cells(self) -> bool:
+        """Whether both cells are ``nn.LSTMCell`` itself (what the deferred runs take apart)."""
+        return all(type(cell) is nn.LSTMCell for cell in (self.attention_rnn, self.decoder_rnn))
+
+    @property
+    def prenet_width(self) -> int:
+        """The prenet frame's share of the attention cell's input (its input: frame + context)."""
+        return (
+            self.attention_rnn.input_size
+            - self.decoder_rnn.input_size
+            + self.attention_rnn.hidden_size
+        )
+
+    @property
+    def two_passes(self) -> bool:
+        """Whether teacher-forced training runs :func:`~cospeech.nn.teacher_forced.teacher_forced`.
+
+        For the base class's step and training cells over plain ``nn.LSTMCell`` cells; a
+        subclass that changes either runs :meth:`step` by step.
+        """
+        base = type(self).step is Decoder.step
+        return base and type(self).training_cells is Decoder.training_cells and self.plain_cells
 
     def step(
         self,
@@ -391,6 +413,10 @@ class Decoder(nn.Module):
         training = torch.is_grad_enabled()  # autograd on: the training cells, no buffer
         if training and cells is not None:
             raise ValueError("cells are for inference: with autograd on, training builds its own")
+        if training and targets is not None and teacher_forcing >= 1.0 and self.two_passes:
+            return teacher_forced(
+                self, memory, lengths, targets, prenet_dropout, generator, keep_alignments
+            )
         if training:
             cells = self.training_cells(steps, batch)
         elif cells is None:
