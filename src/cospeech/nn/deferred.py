@@ -159,7 +159,7 @@ class DeferredLSTMCell:
             raise RuntimeError("DeferredLSTMCell called more times than its steps")
         h, c = state
         rest = inputs[1:] if self.projected else inputs
-        x = torch.cat([*rest, h], -1)
+        x = torch.cat([*rest, h], -1) if rest else h  # h alone: no copy
         self._inputs.append(x.detach().to(self._product.weight.dtype))
         gates = _FixedWeightProduct.apply(  # type: ignore[no-untyped-call]
             x, sink, self._product, self._backward
