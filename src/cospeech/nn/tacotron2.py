@@ -386,6 +386,10 @@ class Decoder(nn.Module):
     ) -> tuple[Tensor, Tensor | None]:
         """Runs ``memory.shape[1]`` calls of :meth:`step`, teacher-forced or free-running.
 
+        With autograd on and every step fed its target, the same steps run as the two passes of
+        :func:`~cospeech.nn.teacher_forced.teacher_forced` where :attr:`two_passes` allows
+        (equal to rounding, the same random numbers drawn).
+
         Args:
             memory: ``(B, T, D)`` encoder outputs.
             lengths: ``(B,)`` valid frames.
