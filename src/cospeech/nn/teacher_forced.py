@@ -76,7 +76,8 @@ def teacher_forced(
         h = dropout(h, decoder.p_attention_dropout, decoder.training)
         c = dropout(c, decoder.p_attention_dropout, decoder.training)
         context, weights, attention = decoder.attention(h, memory, processed, attention, t, lengths)
-        # The decoder cell's masks, drawn where the stepwise run draws them.
+        # The decoder cell's masks, drawn where the stepwise run draws them, for its state's
+        # shape (its dtype is the attention cell's: the same products compute both).
         like = h.new_empty(batch, decoder_rnn.hidden_size)
         noise.append(
             (
