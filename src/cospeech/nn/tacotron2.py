@@ -285,6 +285,15 @@ class Decoder(nn.Module):
             + self.attention_rnn.hidden_size
         )
 
+    def fed_frames(
+        self, go: Tensor, targets: Tensor, prenet_dropout: bool, generator: torch.Generator | None
+    ) -> Tensor:
+        """``(B, T, prenet_dim)``: the prenet of the frames teacher forcing feeds steps 0..T-1.
+
+        The go frame ``go`` ``(B, out_dim)``, then ``targets`` ``(B, T, out_dim)`` shifted by one.
+        """
+        return self.prenet(torch.cat([go[:, None], targets[:, :-1]], 1), prenet_dropout, generator)
+
     @property
     def two_passes(self) -> bool:
         """Whether teacher-forced training runs :func:`~cospeech.nn.teacher_forced.teacher_forced`.
@@ -427,13 +436,10 @@ class Decoder(nn.Module):
             cells = self.inference_cells(batch)
         project = (lambda frame: frame) if cells is None else cells[0].project
         if targets is not None:
-            # Frames fed to steps 0..T-1: the go frame, then the targets shifted by one; their
-            # prenet (and in training their share of the attention cell's gates) runs once for
-            # all of them, outside the loop.
+            # Their prenet (and in training their share of the attention cell's gates) runs
+            # once for all steps, outside the loop.
             # unbind: indexing a step out would zero-fill a (B, T, *) gradient per step.
-            fed = project(
-                self.prenet(torch.cat([go[:, None], targets[:, :-1]], 1), prenet_dropout, generator)
-            ).unbind(1)
+            fed = project(self.fed_frames(go, targets, prenet_dropout, generator)).unbind(1)
         outputs: list[Tensor] = []
         alignments: list[Tensor] = []
         # Without autograd, frames go into one preallocated tensor: thousands of small

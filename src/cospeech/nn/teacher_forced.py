@@ -61,8 +61,8 @@ def teacher_forced(
     state = decoder.init_state(memory, lengths)
     attention_rnn, decoder_rnn = decoder.attention_rnn, decoder.decoder_rnn
     attention_cell = DeferredLSTMCell(attention_rnn, steps, batch, decoder.prenet_width)
-    go = memory.new_zeros(batch, 1, decoder.out_dim)
-    frames = decoder.prenet(torch.cat([go, targets[:, :-1]], 1), prenet_dropout, generator)
+    go = memory.new_zeros(batch, decoder.out_dim)
+    frames = decoder.fed_frames(go, targets, prenet_dropout, generator)
     # unbind: indexing a step out would zero-fill a (B, T, *) gradient per step.
     fed = attention_cell.project(frames).unbind(1)
 
