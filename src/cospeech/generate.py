@@ -40,7 +40,7 @@ from cospeech.data.datamodule import collate_clips
 from cospeech.data.genea2023 import DyadicEntry, open_dataset
 from cospeech.errors import CheckpointError, CospeechError, GenerationError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
-from cospeech.models import Tacotron2Gesture
+from cospeech.models import Tacotron2Gesture, build_network
 from cospeech.motion import Motion, MotionRepresentation
 from cospeech.motion.postprocess import savgol_smooth
 from cospeech.nn.fused import InferenceCell
@@ -262,7 +262,7 @@ class Generator:
         network = {k.removeprefix("model."): v for k, v in state.items() if k.startswith("model.")}
         try:
             with registered_only():
-                model = Tacotron2Gesture(**(hparams.get("network") or {}))
+                model = build_network(hparams.get("network"), "hyper_parameters.network")
             model.load_state_dict(network)
         except (CospeechError, *MALFORMED) as exc:
             raise CheckpointError(f"cannot rebuild the network: {exc}", source) from exc

@@ -21,7 +21,7 @@ import re
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from cospeech.errors import RegistryError
 
@@ -32,6 +32,14 @@ _ALIAS = re.compile(r"^[a-z][a-z0-9_]*$")
 # Set while building parts from an untrusted source (a checkpoint's embedded config): a dotted
 # path then resolves only to a class already registered, so no module is ever imported from it.
 _REGISTERED_ONLY: ContextVar[bool] = ContextVar("cospeech_registered_only", default=False)
+
+# Every registry made, so that a class's alias can be found without knowing its kind.
+_REGISTRIES: list[Registry[Any]] = []
+
+UNREGISTERED_HINT = (
+    "install the package that provides it (it registers its parts through a 'cospeech.parts' "
+    "entry point) or pass --import MODULE (Python: import that module first)"
+)
 
 
 @contextmanager
@@ -62,6 +70,7 @@ class Registry(Generic[T]):
         self.kind = kind
         self.base: type = base
         self._classes: dict[str, type[T]] = {}
+        _REGISTRIES.append(self)
 
     def register(self, alias: str) -> Callable[[type[T]], type[T]]:
         """Class decorator registering a subclass of ``base`` under ``alias``.
@@ -107,7 +116,7 @@ class Registry(Generic[T]):
             raise RegistryError(
                 f"{self.kind} {name!r} is not registered, and this config comes from a file, "
                 f"so nothing is imported for it; registered: {', '.join(self.names()) or 'none'}"
-                " (import the module that registers your own part first)"
+                f" (a part of your own: {UNREGISTERED_HINT})"
             )
         if "." not in name:
             raise RegistryError(
@@ -138,6 +147,11 @@ class Registry(Generic[T]):
                 return alias
         return None
 
+    def resolve_alias(self, name: str) -> str | None:
+        """The dotted class path registered under alias ``name``, or None."""
+        cls = self._classes.get(name)
+        return None if cls is None else f"{cls.__module__}.{cls.__qualname__}"
+
     def names(self) -> list[str]:
         """Registered aliases, sorted."""
         return sorted(self._classes)
@@ -164,3 +178,17 @@ class Registry(Generic[T]):
                 f"{self.kind} {name!r} is {obj!r}, not a subclass of "
                 f"{self.base.__module__}.{self.base.__qualname__}"
             )
+
+
+def registries() -> list[Registry[Any]]:
+    """Every registry, in the order they were made."""
+    return list(_REGISTRIES)
+
+
+def alias_of_class(cls: type) -> str | None:
+    """The alias ``cls`` is registered under in any registry, or None."""
+    for registry in _REGISTRIES:
+        alias = registry.alias_of(cls)
+        if alias is not None:
+            return alias
+    return None

@@ -14,8 +14,12 @@ from numpy.typing import NDArray
 from torch.utils.data import DataLoader, Dataset
 
 from cospeech.bundle import bundle_from_manifest
+from cospeech.config import to_container
 from cospeech.data.cache import feature_stats, load_manifest, preprocess
 from cospeech.errors import ConfigError
+from cospeech.features.pipeline import FeaturePipeline
+from cospeech.motion.representations import MotionRepresentation
+from cospeech.parts import part_spec
 from cospeech.seeding import KeyedCropSampler, base_seed, global_batch
 
 __all__ = ["CachedClip", "GestureBatch", "GestureDataModule", "collate_clips"]
@@ -128,8 +132,10 @@ class GestureDataModule(lightning.LightningDataModule):
     Args:
         cache: The cache folder.
         root: The dataset (GENEA 2022 layout), preprocessed when given.
-        features: The feature pipeline spec (``{extractors, zero}``), with ``root``.
-        representation: The motion representation spec, with ``root``.
+        features: The :class:`~cospeech.features.FeaturePipeline` (or its ``{extractors,
+            zero}`` spec) the dataset is preprocessed with; checked against a given cache's.
+        representation: The :class:`~cospeech.motion.MotionRepresentation` (or its spec),
+            likewise.
         word_vectors: The fastText ``.vec``/``.bin`` file of the transcript features.
         batch_size: Training batch size (64 in the preset).
         crop_frames: Training crop length (300 frames in the preset).
@@ -149,8 +155,8 @@ class GestureDataModule(lightning.LightningDataModule):
         self,
         cache: str | None = None,
         root: str | None = None,
-        features: dict[str, Any] | None = None,
-        representation: dict[str, Any] | str | None = None,
+        features: FeaturePipeline | dict[str, Any] | None = None,
+        representation: MotionRepresentation | dict[str, Any] | str | None = None,
         word_vectors: str | None = None,
         batch_size: int = 64,
         crop_frames: int = 300,
@@ -165,14 +171,41 @@ class GestureDataModule(lightning.LightningDataModule):
         normalize: bool = True,
     ) -> None:
         super().__init__()
-        self.save_hyperparameters()
+        if isinstance(features, FeaturePipeline):
+            features = features.spec()
+        if isinstance(representation, MotionRepresentation):
+            representation = part_spec(representation)
+        # Plain data only (the parts as their specs), as the module's: checkpoints hold these.
+        self.save_hyperparameters(
+            {
+                "cache": cache,
+                "root": root,
+                "features": to_container(features),
+                "representation": to_container(representation),
+                "word_vectors": word_vectors,
+                "batch_size": batch_size,
+                "crop_frames": crop_frames,
+                "train_splits": list(train_splits),
+                "val_splits": list(val_splits),
+                "test_splits": list(test_splits),
+                "stats_splits": list(stats_splits),
+                "crops_per_epoch": crops_per_epoch,
+                "eval_batch_size": eval_batch_size,
+                "num_workers": num_workers,
+                "preprocess_workers": preprocess_workers,
+                "normalize": normalize,
+            }
+        )
         if cache is None and root is None:
             raise ConfigError("data: give 'root' (a dataset to preprocess) or 'cache'")
         if root is not None and (features is None or representation is None):
             raise ConfigError("data: preprocessing 'root' needs 'features' and 'representation'")
         self.root = None if root is None else Path(root)
         self.cache = Path(cache) if cache is not None else Path(str(root)) / ".cospeech_cache"
-        self.spec = {"features": features, "representation": representation}
+        self.spec = {
+            "features": self.hparams.features,
+            "representation": self.hparams.representation,
+        }
         self.word_vectors = word_vectors
         self.batch_size = batch_size
         self.crop_frames = crop_frames

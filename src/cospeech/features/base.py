@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 
 from cospeech.data.clip import Clip
 from cospeech.errors import CospeechError
+from cospeech.parts import Part
 from cospeech.registry import Registry
 
 __all__ = ["FEATURES", "FeatureError", "FeatureExtractor"]
@@ -18,7 +19,7 @@ class FeatureError(CospeechError, ValueError):
     """A clip lacks what an extractor needs (a transcript, a speaker, enough audio)."""
 
 
-class FeatureExtractor(ABC):
+class FeatureExtractor(Part, ABC):
     """Turns a clip into a ``(clip.n_frames, dim)`` float32 matrix at the clip's frame rate.
 
     Frame-count rule: every extractor returns exactly :attr:`Clip.n_frames` frames (the seed's

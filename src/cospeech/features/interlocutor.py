@@ -19,6 +19,7 @@ from cospeech.data.clip import Clip
 from cospeech.errors import ConfigError
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
 from cospeech.motion.representations import REPRESENTATIONS, MotionRepresentation
+from cospeech.parts import part_spec
 
 __all__ = ["InterlocutorFeatures", "InterlocutorMotion"]
 
@@ -53,6 +54,8 @@ class InterlocutorFeatures(FeatureExtractor):
         if isinstance(extractor, InterlocutorFeatures):
             raise ConfigError("interlocutor: the inner extractor cannot be another interlocutor")
         self.inner = extractor
+        # Its spec, not the object: the word vectors are named beside a spec, not inside.
+        self.record_argument("extractor", part_spec(extractor, skip=("word_vectors",)))
         self.group = f"interlocutor_{extractor.group}"
         self.normalize = extractor.normalize
 

@@ -10,11 +10,13 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from typing_extensions import final
 
 from cospeech.config import class_spec, instantiate, load_config, recipe_section, to_container
 from cospeech.data.clip import Clip
 from cospeech.errors import ConfigError
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
+from cospeech.parts import part_spec
 
 __all__ = ["FeatureMatrix", "FeaturePipeline", "FeatureStats", "build_extractor"]
 
@@ -76,6 +78,9 @@ def build_extractor(spec: Any, field: str, **overrides: Any) -> FeatureExtractor
     return instantiate(spec, FEATURES, field=field, **extra)
 
 
+# final: LightningCLI then takes its arguments as a group (data.features.extractors), with no
+# class_path of its own. typing_extensions' decorator marks the class on Python 3.10 as well.
+@final
 class FeaturePipeline:
     """Runs extractors in order and concatenates their columns.
 
@@ -100,6 +105,15 @@ class FeaturePipeline:
             self.slices[e.group] = slice(start, start + e.dim)
             start += e.dim
         self.dim = start
+
+    def spec(self) -> dict[str, Any]:
+        """The plain-data spec ``{extractors, zero}`` that rebuilds it (:meth:`from_config`).
+
+        Word vectors given as an override are left out: a spec names its word vectors file
+        beside it (the cache's manifest, the checkpoint's bundle), not inside.
+        """
+        extractors = [part_spec(e, skip=("word_vectors",)) for e in self.extractors]
+        return {"extractors": extractors, "zero": list(self.zero)}
 
     @property
     def names(self) -> list[str]:

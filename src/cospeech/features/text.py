@@ -84,7 +84,9 @@ class TranscriptExtractor(FeatureExtractor):
         subword_oov: bool = False,
         require_transcript: bool = False,
     ) -> None:
-        if word_vectors is not None and not isinstance(word_vectors, WordVectors):
+        if isinstance(word_vectors, WordVectors):
+            self.record_argument("word_vectors", None)  # loaded vectors are no config value
+        elif word_vectors is not None:
             word_vectors = WordVectors.load(word_vectors, subword_oov=subword_oov)
         self.word_vectors = word_vectors
         self.vector_dim = word_vectors.dim if word_vectors is not None else dim

@@ -7,14 +7,14 @@ from pathlib import Path
 from typing import Any
 
 import lightning
-from lightning.pytorch.callbacks import BasePredictionWriter
+from lightning.pytorch.callbacks import BasePredictionWriter, ModelCheckpoint
 from torch import Tensor
 
 from cospeech.bundle import bundle_representation
 from cospeech.errors import ConfigError
 from cospeech.generate import decode_output
 
-__all__ = ["BVHWriter"]
+__all__ = ["BVHWriter", "LastCheckpoint"]
 
 
 class BVHWriter(BasePredictionWriter):
@@ -55,3 +55,41 @@ class BVHWriter(BasePredictionWriter):
                 clip.float().cpu().numpy(), representation, self.smoothing, bundle["fps"]
             )
             motion.to_bvh(self.output_dir / f"{name}.bvh")
+
+
+class LastCheckpoint(lightning.Callback):
+    """Saves the final weights as ``last.ckpt`` when ``fit`` ends or is interrupted (Ctrl-C).
+
+    Lightning's :class:`~lightning.pytorch.callbacks.ModelCheckpoint` writes ``last.ckpt`` only
+    when it saves anything else (after a validation or every n steps), so a run whose last step
+    falls between two saves left older weights under that name. This writes it again at the
+    last step, with each checkpoint callback that keeps a last checkpoint (the first checkpoint
+    callback when none does). ``cospeech fit`` adds it to every run.
+    """
+
+    def on_train_end(
+        self, trainer: lightning.Trainer, pl_module: lightning.LightningModule
+    ) -> None:
+        """Saves ``last.ckpt`` at the final step unless it was saved there already."""
+        self.save(trainer)
+
+    def on_exception(
+        self,
+        trainer: lightning.Trainer,
+        pl_module: lightning.LightningModule,
+        exception: BaseException,
+    ) -> None:
+        """On Ctrl-C, saves the weights reached (a crash saves nothing: they may be broken)."""
+        if isinstance(exception, KeyboardInterrupt):
+            self.save(trainer)
+
+    @staticmethod
+    def save(trainer: lightning.Trainer) -> None:
+        """Writes each keeping callback's ``last.ckpt`` at ``trainer.global_step``."""
+        callbacks = [c for c in trainer.checkpoint_callbacks if isinstance(c, ModelCheckpoint)]
+        for callback in [c for c in callbacks if c.save_last] or callbacks[:1]:
+            callback.save_last = callback.save_last or True
+            # Lightning saves last.ckpt with anything it saves, so a save at this step was one.
+            if callback._last_global_step_saved == trainer.global_step and callback.last_model_path:
+                continue
+            callback._save_last_checkpoint(trainer, callback._monitor_candidates(trainer))

@@ -1,25 +1,39 @@
 """``cospeech fit|validate|test|predict``: LightningCLI over GestureModule and GestureDataModule.
 
-Every Trainer, model and data argument is settable from a recipe or the command line
-(``--trainer.max_steps 100``, ``--model.lr 3e-4``, ``--data.root DIR``); ``--print_config``
-shows the merged config. ``--config`` takes a packaged recipe's name as well as a YAML path.
+Every part is an argument typed with its base class, so jsonargparse builds it from a
+``{class_path, init_args}`` entry, checks the arguments against its signature and shows them
+(``--model.network.attention.help locality_constrained``). ``class_path`` takes a registered
+alias (``locality_constrained``) as well as any dotted path of a subclass. Nested options merge
+with the recipe (``--model.network.attention.init_args.window 20``), and ``--print_config``
+prints every value a run uses. ``--config`` takes a packaged recipe's name as well as a YAML
+path.
 """
 
 from __future__ import annotations
 
+import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.cli import LightningCLI
 
 from cospeech.config import resolve_recipe
 from cospeech.data.datamodule import GestureDataModule
 from cospeech.features.audio import preload_librosa
+from cospeech.lit.callbacks import LastCheckpoint
 from cospeech.lit.module import GestureModule
+from cospeech.registry import registries
 
-__all__ = ["SUBCOMMANDS", "GestureCLI", "resolve_config_args", "run_lightning_cli"]
+__all__ = [
+    "SUBCOMMANDS",
+    "GestureCLI",
+    "install_aliases",
+    "resolve_config_args",
+    "run_lightning_cli",
+]
 
 SUBCOMMANDS = ("fit", "validate", "test", "predict")
 
@@ -44,20 +58,87 @@ def resolve_config_args(args: Sequence[str]) -> list[str]:
     return out
 
 
+def _classes(typehint: Any) -> list[type]:
+    if isinstance(typehint, type):
+        return [typehint]
+    if isinstance(typehint, tuple):
+        return [c for t in typehint for c in _classes(t)]
+    return [c for t in getattr(typehint, "__args__", ()) for c in _classes(t)]
+
+
+def _alias_resolver(original: Callable[[Any, str], str]) -> Callable[[Any, str], str]:
+    def resolve(typehint: Any, name: str) -> str:
+        if isinstance(name, str) and "." not in name:
+            for registry in registries():
+                path = registry.resolve_alias(name)
+                cls = registry.get(name) if path else None
+                if cls is not None and any(issubclass(cls, c) for c in _classes(typehint)):
+                    return path  # type: ignore[return-value]
+        return original(typehint, name)
+
+    resolve.cospeech_aliases = True  # type: ignore[attr-defined]
+    return resolve
+
+
+def install_aliases() -> None:
+    """Makes jsonargparse resolve cospeech's registry aliases as ``class_path`` values.
+
+    jsonargparse resolves a name without dots by class name only and has no hook for a
+    registry's aliases, so its one resolver function is wrapped: an alias registered for a
+    subclass of the argument's type resolves to that class's dotted path; any other name goes
+    on to jsonargparse as before.
+    """
+    from jsonargparse import _from_config, _typehints
+
+    for module in (_typehints, _from_config):
+        current = module.resolve_class_path_by_name
+        if not getattr(current, "cospeech_aliases", False):
+            module.resolve_class_path_by_name = _alias_resolver(current)  # type: ignore[assignment]
+
+
 class GestureCLI(LightningCLI):
-    """The LightningCLI of cospeech: omegaconf parsing, recipes by name, the recipe in the ckpt."""
+    """The LightningCLI of cospeech: typed parts, recipes by name, the recipe in the ckpt."""
 
     def before_fit(self) -> None:
-        """Keeps the merged config, so checkpoints carry the recipe they were trained with."""
+        """Keeps the merged config in checkpoints; makes sure ``last.ckpt`` is the last step."""
         if isinstance(self.model, GestureModule):
             parser = self._parser(self.subcommand)
             config = self.config[self.subcommand] if self.subcommand else self.config
             self.model.recipe = parser.dump(config, skip_check=True)
+        if not any(isinstance(c, LastCheckpoint) for c in self.trainer.callbacks):
+            self.trainer.callbacks.append(LastCheckpoint())
+
+    def after_fit(self) -> None:
+        """Says what the run produced: checkpoint, step, logs, metrics."""
+        if self.trainer.global_rank == 0:
+            print(fit_summary(self.trainer), file=sys.stderr)
+
+
+def fit_summary(trainer: Any) -> str:
+    """Lines naming a finished fit's last checkpoint, its step, log folder and losses."""
+    lines = [
+        f"cospeech fit: finished at step {trainer.global_step} (epoch {trainer.current_epoch})"
+    ]
+    for callback in trainer.checkpoint_callbacks:
+        if isinstance(callback, ModelCheckpoint) and callback.last_model_path:
+            lines.append(f"  last checkpoint  {callback.last_model_path}")
+        if isinstance(callback, ModelCheckpoint) and callback.monitor and callback.best_model_path:
+            score = callback.best_model_score
+            value = "" if score is None else f" ({callback.monitor} {float(score):.6g})"
+            lines.append(f"  best checkpoint  {callback.best_model_path}{value}")
+    if trainer.log_dir is not None:
+        lines.append(f"  logs             {trainer.log_dir}")
+    for name in ("train/loss", "val/loss"):
+        value = trainer.callback_metrics.get(name)
+        if value is not None:
+            lines.append(f"  {name:<16} {float(value):.6g} (last logged)")
+    return "\n".join(lines)
 
 
 def run_lightning_cli(args: Sequence[str], **kwargs: Any) -> GestureCLI:
     """Runs one subcommand (``["fit", "--config", "tiny", ...]``) and returns the CLI object."""
     preload_librosa()  # before DDP or preprocessing start other processes
+    install_aliases()
     with warnings.catch_warnings():
         # LightningCLI warns when args are given while sys.argv has some: ours are sys.argv's.
         warnings.filterwarnings("ignore", message=".*args parameter is intended.*")
@@ -66,6 +147,9 @@ def run_lightning_cli(args: Sequence[str], **kwargs: Any) -> GestureCLI:
             GestureDataModule,
             parser_kwargs={"parser_mode": "omegaconf"},
             save_config_kwargs={"overwrite": True},
+            # The module builds its own Adam from model.lr and model.weight_decay (the paper's);
+            # Lightning's --optimizer options would print as null and could not replace it.
+            auto_configure_optimizers=False,
             args=resolve_config_args(args),
             **kwargs,
         )

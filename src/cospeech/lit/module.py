@@ -13,8 +13,9 @@ from torch import Tensor, nn
 from cospeech.bundle import BUNDLE_KEY
 from cospeech.data.datamodule import GestureBatch
 from cospeech.errors import ConfigError, TrainingError
-from cospeech.losses import WeightedSum, preset_loss
-from cospeech.models import GestureOutput, Tacotron2Gesture
+from cospeech.losses import LossTerm, WeightedSum, preset_loss
+from cospeech.models import GestureOutput, Tacotron2Gesture, build_network
+from cospeech.parts import part_spec
 from cospeech.seeding import base_seed, global_batch, keyed_seed
 
 __all__ = ["GestureModule", "adam"]
@@ -30,10 +31,10 @@ class GestureModule(lightning.LightningModule):
     :class:`~cospeech.Generator` needs the checkpoint alone.
 
     Args:
-        network: :class:`Tacotron2Gesture` arguments (``attention`` as a ``{class_path,
-            init_args}`` spec).
-        loss: Named ``WeightedSum`` terms (``{name: spec}``); default the preset's (eqs. 6-8) with
-            ``root_channels`` root-translation channels.
+        network: The network: a :class:`Tacotron2Gesture` (or subclass), or its ``{class_path,
+            init_args}`` spec; default the preset's.
+        loss: Named :class:`~cospeech.losses.LossTerm` objects or specs of the ``WeightedSum``;
+            default the preset's (eqs. 6-8) with ``root_channels`` root-translation channels.
         root_channels: Root translation channels at the end of the motion (3 full body, 0 upper
             body), for the default loss.
         lr: Adam learning rate (1e-4).
@@ -54,8 +55,8 @@ class GestureModule(lightning.LightningModule):
 
     def __init__(
         self,
-        network: dict[str, Any] | None = None,
-        loss: dict[str, dict[str, Any]] | None = None,
+        network: Tacotron2Gesture | dict[str, Any] | None = None,
+        loss: dict[str, LossTerm] | None = None,
         root_channels: int = 3,
         lr: float = 1e-4,
         weight_decay: float = 1e-6,
@@ -66,15 +67,29 @@ class GestureModule(lightning.LightningModule):
         super().__init__()
         if nonfinite not in ("raise", "skip"):
             raise ConfigError(f"model.nonfinite: expected 'raise' or 'skip', got {nonfinite!r}")
-        self.save_hyperparameters()
         self.nonfinite = nonfinite
-        self.model = Tacotron2Gesture(**(network or {}))
+        self.model = network if isinstance(network, Tacotron2Gesture) else build_network(network)
         out_dim = self.model.decoder.out_dim
         self.normalize_motion = normalize_motion
         self.register_buffer("motion_mean", torch.zeros(out_dim))
         self.register_buffer("motion_std", torch.ones(out_dim))
         self.register_buffer("has_motion_stats", torch.tensor(False))
         self.loss = WeightedSum(loss) if loss is not None else preset_loss(root_channels)
+        # The parts as their specs, so a checkpoint holds plain data and rebuilds the module
+        # (LightningCLI would otherwise save its own config, and a Python caller the objects).
+        terms = None if loss is None else {n: part_spec(t) for n, t in self.loss.terms.items()}
+        self.save_hyperparameters(
+            {
+                "network": part_spec(self.model),
+                "loss": terms,
+                "root_channels": root_channels,
+                "lr": lr,
+                "weight_decay": weight_decay,
+                "teacher_forcing": teacher_forcing,
+                "normalize_motion": normalize_motion,
+                "nonfinite": nonfinite,
+            }
+        )
         self.lr, self.weight_decay, self.teacher_forcing = lr, weight_decay, teacher_forcing
         # Plain data (no tensors but the embedded word vectors), saved in every checkpoint.
         self.bundle: dict[str, Any] | None = None

@@ -9,6 +9,7 @@ import torch
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import length_mask
+from cospeech.parts import Part
 from cospeech.registry import Registry
 
 __all__ = ["LOSSES", "LossTerm"]
@@ -16,7 +17,7 @@ __all__ = ["LOSSES", "LossTerm"]
 OUTPUTS = ("decoder", "postnet")
 
 
-class LossTerm(nn.Module, ABC):
+class LossTerm(Part, nn.Module, ABC):
     """One weighted term of the training loss.
 
     ``term(prediction, target, lengths)`` is a scalar that ignores padded frames and is zero when

@@ -1,5 +1,10 @@
 """Models: pure ``nn.Module`` compositions of the parts (never importing Lightning)."""
 
-from cospeech.models.tacotron2_gesture import GestureOutput, Tacotron2Gesture
+from cospeech.models.tacotron2_gesture import (
+    NETWORKS,
+    GestureOutput,
+    Tacotron2Gesture,
+    build_network,
+)
 
-__all__ = ["GestureOutput", "Tacotron2Gesture"]
+__all__ = ["NETWORKS", "GestureOutput", "Tacotron2Gesture", "build_network"]

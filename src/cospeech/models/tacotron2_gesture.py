@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import torch
 from torch import Tensor, nn
 
-from cospeech.config import instantiate
+from cospeech.config import instantiate, to_container
+from cospeech.errors import ConfigError
 from cospeech.nn.attention import ATTENTIONS, Attention, LocalityConstrainedAttention, length_mask
 from cospeech.nn.fused import InferenceCell
 from cospeech.nn.tacotron2 import Decoder, Encoder, Postnet
+from cospeech.parts import Part, part_spec
+from cospeech.registry import Registry
 
-__all__ = ["GestureOutput", "Tacotron2Gesture"]
+__all__ = ["NETWORKS", "GestureOutput", "Tacotron2Gesture", "build_network"]
 
 
 @dataclass
@@ -31,7 +35,7 @@ class GestureOutput:
     alignments: Tensor | None
 
 
-class Tacotron2Gesture(nn.Module):
+class Tacotron2Gesture(Part, nn.Module):
     """The seed's Tacotron2 gesture model with a swappable attention.
 
     Args:
@@ -43,8 +47,9 @@ class Tacotron2Gesture(nn.Module):
         prenet_dim: Decoder prenet width (256).
         attention_rnn_dim: Attention LSTMCell (1024).
         decoder_rnn_dim: Decoder LSTMCell (1024).
-        attention: An :class:`Attention`, or a ``{class_path, init_args}`` spec whose
-            ``query_dim``/``memory_dim`` are filled in; default the preset's
+        attention: An :class:`Attention`; a factory called with ``(query_dim, memory_dim)``
+            (what LightningCLI makes of a ``{class_path, init_args}`` entry); or such a spec,
+            whose ``query_dim``/``memory_dim`` are filled in. Default the preset's
             locality-constrained attention (128, 32 filters, kernel 31, W = 30).
         postnet_channels: Postnet width (512).
         postnet_convolutions: Postnet layers (5).
@@ -70,7 +75,11 @@ class Tacotron2Gesture(nn.Module):
         prenet_dim: int = 256,
         attention_rnn_dim: int = 1024,
         decoder_rnn_dim: int = 1024,
-        attention: Attention | dict[str, Any] | str | None = None,
+        attention: Callable[[int, int], Attention] | Attention | dict[str, Any] | str | None = (
+            lambda query_dim, memory_dim: LocalityConstrainedAttention(
+                query_dim, memory_dim, attention_dim=128, n_filters=32, kernel_size=31, window=30
+            )
+        ),
         postnet_channels: int = 512,
         postnet_convolutions: int = 5,
         postnet_kernel: int = 5,
@@ -81,7 +90,7 @@ class Tacotron2Gesture(nn.Module):
         super().__init__()
         if attention is None:
             attention = LocalityConstrainedAttention(attention_rnn_dim, encoder_dim)
-        elif not isinstance(attention, Attention):
+        elif isinstance(attention, dict | str) or not callable(attention):
             attention = instantiate(
                 attention,
                 ATTENTIONS,
@@ -89,6 +98,14 @@ class Tacotron2Gesture(nn.Module):
                 query_dim=attention_rnn_dim,
                 memory_dim=encoder_dim,
             )
+        elif not isinstance(attention, Attention):  # a factory, as LightningCLI gives it
+            attention = attention(attention_rnn_dim, encoder_dim)
+            if not isinstance(attention, Attention):
+                raise ConfigError(
+                    f"attention: the factory gave a {type(attention).__name__}, not an Attention"
+                )
+        # Recorded as the spec of what was built: its two sizes are this network's to give.
+        self.record_argument("attention", part_spec(attention, skip=("query_dim", "memory_dim")))
         self.encoder = self.encoder_class(in_dim, encoder_dim, encoder_convolutions, encoder_kernel)
         self.decoder = self.decoder_class(
             out_dim,
@@ -186,3 +203,24 @@ class Tacotron2Gesture(nn.Module):
         if seed is not None:
             generator = torch.Generator(device=inputs.device).manual_seed(seed)
         return self._run(inputs, lengths, None, dropout, 1.0, generator, keep_alignments, cells)
+
+
+NETWORKS: Registry[Tacotron2Gesture] = Registry("network", Tacotron2Gesture)
+NETWORKS.register("tacotron2")(Tacotron2Gesture)
+
+
+def build_network(spec: Any, field: str = "network") -> Tacotron2Gesture:
+    """The network of a ``{class_path, init_args}`` spec (None: the preset's).
+
+    A mapping without ``class_path`` is taken as the arguments of :class:`Tacotron2Gesture`
+    (what checkpoints written before the network was a typed part hold).
+
+    Raises:
+        ConfigError: Naming ``field`` if the spec is malformed or the class rejects it.
+    """
+    spec = to_container(spec)
+    if spec is None:
+        spec = {"class_path": "tacotron2"}
+    elif isinstance(spec, dict) and "class_path" not in spec:
+        spec = {"class_path": "tacotron2", "init_args": spec}
+    return instantiate(spec, NETWORKS, field=field)

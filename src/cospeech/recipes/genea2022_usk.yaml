@@ -12,12 +12,26 @@ trainer:
     - class_path: lightning.pytorch.callbacks.ModelCheckpoint
       init_args: {save_last: true, every_n_train_steps: 1000, save_top_k: -1}
 model:
-  network:                          # Tacotron2Gesture: the paper's sizes are its defaults
-    in_dim: 427
-    out_dim: 57
-    attention:
-      class_path: locality_constrained
-      init_args: {attention_dim: 128, n_filters: 32, kernel_size: 31, window: 30}
+  network:                          # Tacotron2Gesture (its paper sizes are the defaults)
+    class_path: tacotron2
+    init_args:
+      in_dim: 427
+      out_dim: 57
+      encoder_dim: 512                    # encoder: input prenet 2 x Linear + 3 x Conv1d(k=5) + BiLSTM 2 x 256
+      encoder_convolutions: 3
+      encoder_kernel: 5
+      prenet_dim: 256                     # decoder prenet 2 x 256, dropout 0.5 (kept at inference, as the seed)
+      attention_rnn_dim: 1024             # attention LSTMCell
+      decoder_rnn_dim: 1024               # decoder LSTMCell
+      postnet_channels: 512               # postnet: 5 x Conv1d(k=5), tanh, dropout 0.5; residual
+      postnet_convolutions: 5
+      postnet_kernel: 5
+      p_attention_dropout: 0.1            # dropout on both cells' hidden and cell states
+      p_decoder_dropout: 0.1
+      inference_prenet_dropout: true      # the seed keeps the prenets' dropout when generating
+      attention:                    # location-sensitive, within [t - 30, t + 30]
+        class_path: locality_constrained
+        init_args: {attention_dim: 128, n_filters: 32, kernel_size: 31, window: 30}
   loss:                             # eqs. 6-8 of the paper: MSE + velocity MSE, decoder and postnet
     pose: {class_path: pose_mse}
     velocity: {class_path: velocity}

@@ -10,17 +10,26 @@ trainer:
     - class_path: lightning.pytorch.callbacks.ModelCheckpoint
       init_args: {save_last: true}
 model:
-  network:
-    in_dim: 932
-    out_dim: 78
-    encoder_dim: 64
-    prenet_dim: 32
-    attention_rnn_dim: 128
-    decoder_rnn_dim: 128
-    postnet_channels: 64
-    attention:
-      class_path: locality_constrained
-      init_args: {attention_dim: 32, n_filters: 8, kernel_size: 31, window: 30}
+  network:                          # Tacotron2Gesture at small sizes
+    class_path: tacotron2
+    init_args:
+      in_dim: 932
+      out_dim: 78
+      encoder_dim: 64
+      encoder_convolutions: 3
+      encoder_kernel: 5
+      prenet_dim: 32
+      attention_rnn_dim: 128
+      decoder_rnn_dim: 128
+      postnet_channels: 64
+      postnet_convolutions: 5
+      postnet_kernel: 5
+      p_attention_dropout: 0.1
+      p_decoder_dropout: 0.1
+      inference_prenet_dropout: true
+      attention:
+        class_path: locality_constrained
+        init_args: {attention_dim: 32, n_filters: 8, kernel_size: 31, window: 30}
   loss:                             # eqs. 6-8 of the paper: MSE + velocity MSE, decoder and postnet
     pose: {class_path: pose_mse, init_args: {channels: [null, -3]}}
     velocity: {class_path: velocity, init_args: {channels: [null, -3]}}

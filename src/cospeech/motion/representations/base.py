@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from cospeech.errors import MotionError
 from cospeech.motion.skeleton import Motion, Skeleton
+from cospeech.parts import Part
 from cospeech.registry import Registry
 
 __all__ = ["REPRESENTATIONS", "MotionRepresentation"]
@@ -24,7 +25,7 @@ __all__ = ["REPRESENTATIONS", "MotionRepresentation"]
 Fill = Literal["rest", "mean"]
 
 
-class MotionRepresentation(ABC):
+class MotionRepresentation(Part, ABC):
     """Maps motions to ``(T, D)`` matrices and back.
 
     Args:

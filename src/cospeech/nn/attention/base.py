@@ -9,6 +9,7 @@ import torch
 from torch import Tensor, nn
 
 from cospeech.nn.attention.run import AttentionRun, StepwiseRun
+from cospeech.parts import Part
 from cospeech.registry import Registry
 
 __all__ = ["ATTENTIONS", "Attention", "AttentionState", "length_mask"]
@@ -33,7 +34,7 @@ def length_mask(lengths: Tensor, max_len: int) -> Tensor:
     return torch.arange(max_len, device=lengths.device)[None, :] < lengths[:, None]
 
 
-class Attention(nn.Module, ABC):
+class Attention(Part, nn.Module, ABC):
     """Attention over encoder memory for one decoder step.
 
     Parameters are the only tensors kept on the module: the state goes in and out of
