@@ -149,7 +149,7 @@ def test_print_config_resolves_a_packaged_recipe(capsys):
         main(["fit", "--config", "tiny", "--print_config"])
     assert exit_.value.code == 0
     out = capsys.readouterr().out
-    assert "locality_constrained" in out and "max_steps: 600" in out
+    assert "cospeech.nn.attention.LocalityConstrainedAttention" in out and "max_steps: 600" in out
 
 
 def test_a_mismatched_network_is_refused_by_name(cache, tmp_path, capsys):
@@ -163,7 +163,7 @@ def test_a_mismatched_network_is_refused_by_name(cache, tmp_path, capsys):
 @pytest.mark.parametrize(
     ("place", "value"),
     [
-        (("hyper_parameters", "network", "attention", "class_path"), "os.system"),
+        (("hyper_parameters", "network", "init_args", "attention", "class_path"), "os.system"),
         (("cospeech", "representation", "spec", "class_path"), "subprocess.Popen"),
         (("cospeech", "features", "extractors", 0, "class_path"), "builtins.eval"),
     ],

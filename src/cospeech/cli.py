@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from cospeech import __version__
-from cospeech.errors import CospeechError
+from cospeech.errors import ConfigError, CospeechError
 
 if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
     from cospeech.generate import GenerationInput
@@ -82,7 +82,7 @@ def _cmd_synthetic(args: argparse.Namespace) -> int:
 
 def _generation_inputs(args: argparse.Namespace) -> tuple[list[GenerationInput], bool]:
     """The clips a ``generate`` call names, and whether the output is a folder."""
-    from cospeech.errors import ConfigError, InputFileError
+    from cospeech.errors import InputFileError
     from cospeech.generate import GenerationInput, dataset_inputs
 
     if args.data is not None:
@@ -150,7 +150,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         batch_size=args.batch_size,
         prenet_dropout=False if args.no_dropout else None,
         seed=args.seed,
-        smoothing=None if args.no_smoothing else (9, 3),
+        **({"smoothing": None} if args.no_smoothing else {}),  # else the checkpoint's
         quantize=args.quantize,
     )
     if folder:
@@ -276,6 +276,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"cospeech {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of input errors")
+    parser.add_argument(
+        "--import",
+        metavar="MODULE",
+        action="append",
+        dest="imports",
+        help="import a module (name, or .py file) that registers your own parts, before any "
+        "command; repeatable, and accepted anywhere on the line. Installed packages register "
+        "theirs through 'cospeech.parts' entry points, loaded always",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     p = sub.add_parser(
         "demo",
@@ -324,7 +333,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--no-dropout", action="store_true", help="turn the prenets' inference dropout off"
     )
-    p.add_argument("--no-smoothing", action="store_true", help="skip Savitzky-Golay smoothing")
+    p.add_argument(
+        "--no-smoothing",
+        action="store_true",
+        help="skip the Savitzky-Golay smoothing (default: the checkpoint's, 9/3 in the preset)",
+    )
     p.add_argument(
         "--quantize",
         choices=["int8"],
@@ -416,9 +429,46 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _take_imports(argv: list[str]) -> tuple[list[str], list[str]]:
+    """``--import MODULE`` options (anywhere on the line) and the arguments without them."""
+    modules: list[str] = []
+    rest: list[str] = []
+    it = iter(argv)
+    for arg in it:
+        if arg == "--import":
+            value = next(it, None)
+            if value is None or value.startswith("-"):
+                raise ConfigError("--import: expected a module name or a .py file after it")
+            modules.append(value)
+        elif arg.startswith("--import="):
+            modules.append(arg.split("=", 1)[1])
+        else:
+            rest.append(arg)
+    return modules, rest
+
+
+def _load_plugins(modules: Sequence[str]) -> int:
+    from cospeech.plugins import import_modules, load_entry_points
+
+    load_entry_points()
+    import_modules(modules)
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
-    argv = list(sys.argv[1:] if argv is None else argv)
+    given = list(sys.argv[1:] if argv is None else argv)
+    argv = given
+
+    def take() -> int:
+        nonlocal argv
+        modules, argv = _take_imports(given)
+        return _load_plugins(modules)
+
+    # The user's parts first: every command's recipes and checkpoints may name them.
+    status = _reporting(take, "--debug" in given, "cospeech")
+    if status:
+        return status
     if argv and argv[0] in ("fit", "validate", "test", "predict"):
         return _lightning(argv)
     if argv[:2] == ["evaluate", "train-fgd"]:

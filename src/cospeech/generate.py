@@ -45,6 +45,7 @@ from cospeech.motion import Motion, MotionRepresentation
 from cospeech.motion.postprocess import savgol_smooth
 from cospeech.nn.fused import InferenceCell
 from cospeech.nn.quantize import quantize as quantize_model
+from cospeech.plugins import load_entry_points
 from cospeech.registry import registered_only
 
 __all__ = ["GenerationInput", "Generator", "dataset_inputs", "decode_output", "load_checkpoint"]
@@ -223,13 +224,17 @@ class Generator:
             path: The ``.ckpt`` file.
             word_vectors: A ``.vec``/``.bin`` file for the transcript features, when the
                 checkpoint only refers to one (large vocabularies are not embedded).
-            **options: Other :class:`Generator` arguments (``device``, ``smoothing``, ...).
+            **options: Other :class:`Generator` arguments (``device``, ``smoothing``, ...);
+                ``smoothing`` defaults to the checkpoint's (the recipe's ``model.smoothing``).
 
         Raises:
             CheckpointError: If the checkpoint is unreadable, lacks the bundle (not trained
-                with a GestureDataModule), or names parts that are not registered.
+                with a GestureDataModule), or names parts that are not registered (a
+                part of your own: import the module that registers it first, or install it
+                as a ``cospeech.parts`` entry point; see :mod:`cospeech.plugins`).
         """
         source = str(path)
+        load_entry_points()  # installed packages' parts, which the checkpoint may name
         checkpoint = load_checkpoint(path)
         try:
             return cls._from_contents(checkpoint, source, word_vectors, options)
@@ -283,6 +288,8 @@ class Generator:
                 f"sample_rate: expected an audio rate in Hz, got {rate!r}", source
             )
         options.setdefault("sample_rate", rate)
+        if "smoothing" not in options and "smoothing" in hparams:
+            options["smoothing"] = _smoothing(hparams["smoothing"], source)
         return cls(model, pipeline, stats, representation, mean, std, **options)
 
     # ----------------------------------------------------------------------------------------
@@ -410,3 +417,18 @@ class Generator:
             motion.to_bvh(path)
             written.append(path)
         return written
+
+
+def _smoothing(value: Any, source: str) -> tuple[int, int] | None:
+    """A checkpoint's ``smoothing`` hyper-parameter, checked."""
+    if value is None:
+        return None
+    if (
+        isinstance(value, list | tuple)
+        and len(value) == 2
+        and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+    ):
+        return int(value[0]), int(value[1])
+    raise CheckpointError(
+        f"hyper_parameters.smoothing: expected [window, order] or None, got {value!r}", source
+    )

@@ -18,6 +18,7 @@ import hashlib
 import json
 import os
 import traceback
+import warnings
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -37,8 +38,19 @@ from cospeech.errors import ConfigError, CospeechError, InputFileError
 from cospeech.features.audio import preload_librosa
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.motion import REPRESENTATIONS, MotionRepresentation, read_bvh
+from cospeech.parts import part_spec
+from cospeech.registry import registered_only
 
-__all__ = ["CACHE_VERSION", "PreprocessSummary", "load_manifest", "preprocess"]
+__all__ = [
+    "CACHE_VERSION",
+    "PreprocessSummary",
+    "canonical_features",
+    "canonical_representation",
+    "check_cache_spec",
+    "load_manifest",
+    "preprocess",
+    "warn_no_word_vectors",
+]
 
 CACHE_VERSION = 1
 MANIFEST = "manifest.json"
@@ -64,9 +76,85 @@ class PreprocessSummary:
         return "\n".join(lines)
 
 
+def canonical_features(spec: Any) -> dict[str, Any]:
+    """A features spec with every argument stated (defaults included) and classes by alias.
+
+    Two specs that build the same pipeline give equal canonical specs, however they were
+    written (alias or dotted path, defaults left out or not).
+    """
+    return FeaturePipeline.from_config(spec).spec()
+
+
+def canonical_representation(spec: Any) -> dict[str, Any]:
+    """A representation spec with every argument stated and its class by alias."""
+    return part_spec(instantiate(spec, REPRESENTATIONS, field="representation"))
+
+
+def check_cache_spec(
+    manifest: dict[str, Any], features: Any, representation: Any, cache: str | PathLike[str]
+) -> None:
+    """Refuses a cache preprocessed with other features or another representation.
+
+    Args:
+        manifest: The cache's manifest.
+        features: The recipe's features spec, or None (not checked).
+        representation: The recipe's representation spec, or None (not checked).
+        cache: The cache folder, for the message.
+
+    Raises:
+        ConfigError: Naming the first field where the cache and the recipe differ, and both
+            values.
+    """
+    cached = manifest["spec"]
+    with registered_only():  # the manifest is a file: it names registered parts only
+        for name, given, canonical in (
+            ("features", features, canonical_features),
+            ("representation", representation, canonical_representation),
+        ):
+            if given is None:
+                continue
+            ours, theirs = canonical(given), canonical(cached[name])
+            where = _first_difference(theirs, ours, f"data.{name}")
+            if where is not None:
+                field, was, wanted = where
+                raise ConfigError(
+                    f"{cache}: the cache was preprocessed with other {name} than the recipe's: "
+                    f"{field} is {was!r} in the cache but {wanted!r} in the recipe. Preprocess "
+                    "it again with this recipe (give data.root, or run `cospeech preprocess "
+                    "--recipe ...`), or use a recipe that matches the cache"
+                )
+
+
+def _first_difference(a: Any, b: Any, path: str) -> tuple[str, Any, Any] | None:
+    if isinstance(a, dict) and isinstance(b, dict):
+        for key in sorted({*a, *b}):
+            found = _first_difference(a.get(key), b.get(key), f"{path}.{key}")
+            if found is not None:
+                return found
+        return None
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        for k, (x, y) in enumerate(zip(a, b, strict=True)):
+            found = _first_difference(x, y, f"{path}[{k}]")
+            if found is not None:
+                return found
+        return None
+    return None if a == b else (path, a, b)
+
+
+def warn_no_word_vectors(pipeline: FeaturePipeline, where: str) -> None:
+    """Warns when a pipeline's word-vector columns will all be zero."""
+    if pipeline.word_vector_dim:
+        warnings.warn(
+            f"{where}: no word vectors: the {pipeline.word_vector_dim} text columns of the "
+            "features will all be zero. Give the fastText file (--word-vectors, or "
+            "data.word_vectors in a recipe) for the model's text input",
+            stacklevel=3,
+        )
+
+
 def _spec(recipe: Any, word_vectors: str | PathLike[str] | None) -> dict[str, Any]:
-    features = recipe_section(recipe, "features")
-    representation = recipe_section(recipe, "representation")
+    features = canonical_features(recipe_section(recipe, "features"))
+    representation = canonical_representation(recipe_section(recipe, "representation"))
     wv = None
     if word_vectors is not None:
         if not Path(word_vectors).is_file():
@@ -190,6 +278,8 @@ def preprocess(
     # worker process (where a failing initializer only breaks the pool); an in-process run then
     # uses them as they are.
     _init_worker(spec, wv, None)
+    if wv is None:
+        warn_no_word_vectors(_WORKER["pipeline"], f"preprocess {root}")
     speaker_counts = [
         e.get("init_args", {}).get("n_speakers")
         for e in spec["features"].get("extractors", [])

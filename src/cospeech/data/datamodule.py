@@ -15,11 +15,18 @@ from torch.utils.data import DataLoader, Dataset
 
 from cospeech.bundle import bundle_from_manifest
 from cospeech.config import to_container
-from cospeech.data.cache import feature_stats, load_manifest, preprocess
+from cospeech.data.cache import (
+    check_cache_spec,
+    feature_stats,
+    load_manifest,
+    preprocess,
+    warn_no_word_vectors,
+)
 from cospeech.errors import ConfigError
 from cospeech.features.pipeline import FeaturePipeline
 from cospeech.motion.representations import MotionRepresentation
 from cospeech.parts import part_spec
+from cospeech.registry import registered_only
 from cospeech.seeding import KeyedCropSampler, base_seed, global_batch
 
 __all__ = ["CachedClip", "GestureBatch", "GestureDataModule", "collate_clips"]
@@ -203,8 +210,8 @@ class GestureDataModule(lightning.LightningDataModule):
         self.root = None if root is None else Path(root)
         self.cache = Path(cache) if cache is not None else Path(str(root)) / ".cospeech_cache"
         self.spec = {
-            "features": self.hparams.features,
-            "representation": self.hparams.representation,
+            "features": self.hparams["features"],
+            "representation": self.hparams["representation"],
         }
         self.word_vectors = word_vectors
         self.batch_size = batch_size
@@ -243,6 +250,14 @@ class GestureDataModule(lightning.LightningDataModule):
         if self.clips:
             return
         self.manifest = load_manifest(self.cache)
+        check_cache_spec(
+            self.manifest, self.spec["features"], self.spec["representation"], self.cache
+        )
+        spec = self.manifest["spec"]
+        if spec.get("word_vectors") is None:
+            with registered_only():
+                pipeline = FeaturePipeline.from_config(spec["features"])
+            warn_no_word_vectors(pipeline, f"data.cache {self.cache}")
         stats = feature_stats(self.manifest) if self.normalize else None
         for split in {*self.train_splits, *self.val_splits, *self.test_splits}:
             loaded = []

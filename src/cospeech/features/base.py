@@ -46,6 +46,11 @@ class FeatureExtractor(Part, ABC):
         """Name of every column."""
         return [f"{self.group}_{i}" for i in range(self.dim)]
 
+    @property
+    def word_vector_dim(self) -> int:
+        """Columns that come from word vectors (zero when none are given)."""
+        return 0
+
     @abstractmethod
     def extract(self, clip: Clip) -> NDArray[np.floating]:
         """``(T, dim)`` with ``T >= clip.n_frames``: the extractor's own frames."""

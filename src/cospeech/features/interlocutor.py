@@ -67,6 +67,10 @@ class InterlocutorFeatures(FeatureExtractor):
     def names(self) -> list[str]:  # noqa: D102
         return [f"interlocutor_{n}" for n in self.inner.names]
 
+    @property
+    def word_vector_dim(self) -> int:  # noqa: D102
+        return self.inner.word_vector_dim
+
     def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
         return self.inner(_other(clip, self.group))
 
@@ -97,6 +101,7 @@ class InterlocutorMotion(FeatureExtractor):
                 "known before a clip is read"
             )
         self.representation = representation
+        self.record_argument("representation", part_spec(representation))
         try:
             columns = [
                 n for j in representation.joints for n in representation.joint_channel_names(j)

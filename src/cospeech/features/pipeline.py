@@ -116,6 +116,11 @@ class FeaturePipeline:
         return {"extractors": extractors, "zero": list(self.zero)}
 
     @property
+    def word_vector_dim(self) -> int:
+        """Columns that come from word vectors (zero without them)."""
+        return sum(e.word_vector_dim for e in self.extractors)
+
+    @property
     def names(self) -> list[str]:
         """Name of every column."""
         return [n for e in self.extractors for n in e.names]

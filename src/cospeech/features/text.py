@@ -93,6 +93,10 @@ class TranscriptExtractor(FeatureExtractor):
         self.require_transcript = require_transcript
 
     @property
+    def word_vector_dim(self) -> int:  # noqa: D102
+        return self.vector_dim
+
+    @property
     def dim(self) -> int:  # noqa: D102
         return self.vector_dim + 2
 

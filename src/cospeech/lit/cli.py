@@ -93,7 +93,7 @@ def install_aliases() -> None:
     for module in (_typehints, _from_config):
         current = module.resolve_class_path_by_name
         if not getattr(current, "cospeech_aliases", False):
-            module.resolve_class_path_by_name = _alias_resolver(current)  # type: ignore[assignment]
+            module.resolve_class_path_by_name = _alias_resolver(current)  # type: ignore[attr-defined]
 
 
 class GestureCLI(LightningCLI):
@@ -105,8 +105,9 @@ class GestureCLI(LightningCLI):
             parser = self._parser(self.subcommand)
             config = self.config[self.subcommand] if self.subcommand else self.config
             self.model.recipe = parser.dump(config, skip_check=True)
-        if not any(isinstance(c, LastCheckpoint) for c in self.trainer.callbacks):
-            self.trainer.callbacks.append(LastCheckpoint())
+        callbacks = self.trainer.callbacks  # type: ignore[attr-defined]
+        if not any(isinstance(c, LastCheckpoint) for c in callbacks):
+            callbacks.append(LastCheckpoint())
 
     def after_fit(self) -> None:
         """Says what the run produced: checkpoint, step, logs, metrics."""
@@ -126,8 +127,11 @@ def fit_summary(trainer: Any) -> str:
             score = callback.best_model_score
             value = "" if score is None else f" ({callback.monitor} {float(score):.6g})"
             lines.append(f"  best checkpoint  {callback.best_model_path}{value}")
-    if trainer.log_dir is not None:
-        lines.append(f"  logs             {trainer.log_dir}")
+    # The logger's folder as Trainer.log_dir finds it, without its broadcast (this runs on
+    # rank zero alone).
+    logger = trainer.logger
+    logs = getattr(logger, "log_dir", None) or getattr(logger, "save_dir", None)
+    lines.append(f"  logs             {logs or trainer.default_root_dir}")
     for name in ("train/loss", "val/loss"):
         value = trainer.callback_metrics.get(name)
         if value is not None:

@@ -47,6 +47,9 @@ class GestureModule(lightning.LightningModule):
             std (taken from the DataModule at fit time and stored in the checkpoint); outputs
             are mapped back. The seed, and so the preset, train on the raw exp-maps (False);
             small models learn much faster normalised.
+        smoothing: Savitzky-Golay ``(window, order)`` that generation applies to the output
+            (the preset: 9, 3), or None; stored in the checkpoint, where
+            :meth:`~cospeech.Generator.from_checkpoint` takes it from.
     """
 
     motion_mean: Tensor
@@ -63,12 +66,22 @@ class GestureModule(lightning.LightningModule):
         teacher_forcing: float = 1.0,
         normalize_motion: bool = False,
         nonfinite: str = "raise",
+        smoothing: tuple[int, int] | None = (9, 3),
     ) -> None:
         super().__init__()
         if nonfinite not in ("raise", "skip"):
             raise ConfigError(f"model.nonfinite: expected 'raise' or 'skip', got {nonfinite!r}")
+        if smoothing is not None:
+            window, order = smoothing
+            if window % 2 == 0 or not 0 <= order < window:
+                raise ConfigError(
+                    f"model.smoothing: expected [odd window, order below it], got {list(smoothing)}"
+                )
+            smoothing = (int(window), int(order))
         self.nonfinite = nonfinite
-        self.model = network if isinstance(network, Tacotron2Gesture) else build_network(network)
+        self.model: Tacotron2Gesture = (
+            network if isinstance(network, Tacotron2Gesture) else build_network(network)
+        )
         out_dim = self.model.decoder.out_dim
         self.normalize_motion = normalize_motion
         self.register_buffer("motion_mean", torch.zeros(out_dim))
@@ -77,17 +90,19 @@ class GestureModule(lightning.LightningModule):
         self.loss = WeightedSum(loss) if loss is not None else preset_loss(root_channels)
         # The parts as their specs, so a checkpoint holds plain data and rebuilds the module
         # (LightningCLI would otherwise save its own config, and a Python caller the objects).
-        terms = None if loss is None else {n: part_spec(t) for n, t in self.loss.terms.items()}
+        terms = self.loss.terms.items()
+        loss_specs = {n: part_spec(t) for n, t in terms if isinstance(t, LossTerm)}
         self.save_hyperparameters(
             {
                 "network": part_spec(self.model),
-                "loss": terms,
+                "loss": None if loss is None else loss_specs,
                 "root_channels": root_channels,
                 "lr": lr,
                 "weight_decay": weight_decay,
                 "teacher_forcing": teacher_forcing,
                 "normalize_motion": normalize_motion,
                 "nonfinite": nonfinite,
+                "smoothing": None if smoothing is None else list(smoothing),
             }
         )
         self.lr, self.weight_decay, self.teacher_forcing = lr, weight_decay, teacher_forcing
@@ -123,7 +138,8 @@ class GestureModule(lightning.LightningModule):
                 raise ConfigError(
                     f"model.network.{name} is {actual[name]} but the data has {value} "
                     f"{'feature' if name == 'in_dim' else 'motion'} channels "
-                    f"(cache {datamodule.cache}); set model.network.{name}: {value}"
+                    f"(cache {datamodule.cache}); set model.network.init_args.{name}: {value} "
+                    f"(option --model.network.{name} {value})"
                 )
 
     def on_save_checkpoint(self, checkpoint: dict[str, Any]) -> None:

@@ -156,7 +156,8 @@ def _spans(first: Index, last: Index) -> Index:
     """Concatenated ``arange(first[k], last[k] + 1)`` over k, without a Python loop."""
     length = np.maximum(last - first + 1, 0)
     offsets = np.repeat(first - (np.cumsum(length) - length), length)
-    return offsets + np.arange(length.sum())
+    spans: Index = offsets + np.arange(length.sum())
+    return spans
 
 
 def _parse_exponents(buf: Bytes, e_pos: Index, ends: Index) -> NDArray[np.int64] | None:
@@ -183,7 +184,7 @@ def _scale(mantissa: NDArray[Any], scale: NDArray[np.int64], powers: NDArray[Any
         out = mantissa / powers[scale]
     else:
         power = powers[np.abs(scale)]
-        out = np.where(scale >= 0, mantissa / power, mantissa * power)
+        out = np.asarray(np.where(scale >= 0, mantissa / power, mantissa * power))
     return out
 
 

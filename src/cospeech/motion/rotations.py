@@ -151,7 +151,8 @@ def unwrap_axis_angle(rotvec: Array, axis: int = 0) -> Array:
         v[t] = np.where(
             still, prev_unit * 2 * np.pi * k_still, unit[t] * (angle[t] + 2 * np.pi * k)
         )
-    return np.moveaxis(v, 0, axis)
+    moved: NDArray[np.float64] = np.moveaxis(v, 0, axis)
+    return moved
 
 
 def unwrap_quaternion(quat: Array, axis: int = 0) -> Array:

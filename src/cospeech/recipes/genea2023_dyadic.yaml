@@ -17,10 +17,10 @@ model:
     init_args:
       in_dim: 932
       out_dim: 78
-      encoder_dim: 512                    # encoder: input prenet 2 x Linear + 3 x Conv1d(k=5) + BiLSTM 2 x 256
+      encoder_dim: 512                    # input prenet 2 x 512, 3 x Conv1d(k=5), BiLSTM 2 x 256
       encoder_convolutions: 3
       encoder_kernel: 5
-      prenet_dim: 256                     # decoder prenet 2 x 256, dropout 0.5 (kept at inference, as the seed)
+      prenet_dim: 256                     # decoder prenet 2 x 256, dropout 0.5
       attention_rnn_dim: 1024             # attention LSTMCell
       decoder_rnn_dim: 1024               # decoder LSTMCell
       postnet_channels: 512               # postnet: 5 x Conv1d(k=5), tanh, dropout 0.5; residual
@@ -28,8 +28,8 @@ model:
       postnet_kernel: 5
       p_attention_dropout: 0.1            # dropout on both cells' hidden and cell states
       p_decoder_dropout: 0.1
-      inference_prenet_dropout: true      # the seed keeps the prenets' dropout when generating
-      attention:                    # location-sensitive, within [t - 30, t + 30]
+      inference_prenet_dropout: true      # the seed's prenets drop out when generating too
+      attention:                          # location-sensitive, on frames [t - 30, t + 30]
         class_path: locality_constrained
         init_args: {attention_dim: 128, n_filters: 32, kernel_size: 31, window: 30}
   loss:                             # eqs. 6-8 of the paper: MSE + velocity MSE, decoder and postnet
@@ -38,8 +38,10 @@ model:
     root_pose: {class_path: pose_mse, init_args: {weight: 0.01, channels: [-3, null]}}
     root_velocity: {class_path: velocity, init_args: {weight: 0.01, channels: [-3, null]}}
   root_channels: 3
-  lr: 1.0e-4
+  lr: 1.0e-4                        # Adam (the module's optimizer)
   weight_decay: 1.0e-6
+  teacher_forcing: 1.0              # the seed always feeds the target frame
+  smoothing: [9, 3]                 # Savitzky-Golay window and order of generated motion
 data:
   root: null                        # GENEA 2023: <split>/main-agent/, <split>/interloctr/
   word_vectors: null                # crawl-300d-2M.vec (fastText)
@@ -70,3 +72,4 @@ data:
   train_splits: [trn]
   val_splits: [val]
   test_splits: [tst]
+  stats_splits: [trn]               # the feature normalisation statistics (as the seed)

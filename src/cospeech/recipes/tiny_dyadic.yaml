@@ -38,6 +38,7 @@ model:
   root_channels: 3
   lr: 3.0e-3
   weight_decay: 1.0e-6
+  smoothing: [9, 3]                 # Savitzky-Golay window and order of generated motion
   normalize_motion: true            # small models learn much faster on z-scored motion
   # Scheduled sampling at 0: the decoder trains on its own previous outputs, so free-running
   # generation beats the mean pose within the demo's CPU budget (the preset feeds targets: 1.0).
@@ -72,3 +73,4 @@ data:
   train_splits: [trn]               # val stays held out, to compare with the mean pose
   val_splits: [val]
   test_splits: [tst]
+  stats_splits: [trn]               # the feature normalisation statistics (as the seed)
