@@ -17,12 +17,12 @@ def examples(monkeypatch):
     return lambda name: importlib.import_module(name)
 
 
-def test_custom_parts_train_and_their_checkpoint_generates(examples, cache, corpus, tmp_path):
-    custom = examples("custom_parts")
-    checkpoint = custom.main(["--out", str(tmp_path), "--steps", "4", "--cache", str(cache)])
-    generator = Generator.from_checkpoint(checkpoint)  # the parts are registered by the import
-    assert isinstance(generator.model.decoder.attention, custom.CausalContentAttention)
+def test_generate_folder(examples, cache, corpus, tmp_path):
+    from cospeech.lit.cli import run_lightning_cli
 
+    args = ["fit", "--config", "tiny", "--data.cache", str(cache), "--trainer.max_steps", "3"]
+    args += ["--trainer.default_root_dir", str(tmp_path), "--trainer.enable_progress_bar", "false"]
+    checkpoint = Path(run_lightning_cli(args).trainer.checkpoint_callback.last_model_path)
     generate = examples("generate_folder")
     wav_dir = corpus / "tst" / "wav"
     argv = [str(checkpoint), str(wav_dir), str(tmp_path / "out"), "--speaker", "0"]

@@ -162,8 +162,9 @@ class GestureDataModule(lightning.LightningDataModule):
         self,
         cache: str | None = None,
         root: str | None = None,
-        features: FeaturePipeline | dict[str, Any] | None = None,
-        representation: MotionRepresentation | dict[str, Any] | str | None = None,
+        # Typed with the parts' classes for LightningCLI; specs are taken too.
+        features: FeaturePipeline | None = None,
+        representation: MotionRepresentation | None = None,
         word_vectors: str | None = None,
         batch_size: int = 64,
         crop_frames: int = 300,
@@ -178,17 +179,17 @@ class GestureDataModule(lightning.LightningDataModule):
         normalize: bool = True,
     ) -> None:
         super().__init__()
-        if isinstance(features, FeaturePipeline):
-            features = features.spec()
+        features_spec: Any = features.spec() if isinstance(features, FeaturePipeline) else features
+        representation_spec: Any = representation
         if isinstance(representation, MotionRepresentation):
-            representation = part_spec(representation)
+            representation_spec = part_spec(representation)
         # Plain data only (the parts as their specs), as the module's: checkpoints hold these.
         self.save_hyperparameters(
             {
                 "cache": cache,
                 "root": root,
-                "features": to_container(features),
-                "representation": to_container(representation),
+                "features": to_container(features_spec),
+                "representation": to_container(representation_spec),
                 "word_vectors": word_vectors,
                 "batch_size": batch_size,
                 "crop_frames": crop_frames,

@@ -42,15 +42,12 @@ class InterlocutorFeatures(FeatureExtractor):
         word_vectors: Passed to the inner extractor when it takes it (the transcript's vectors).
     """
 
-    def __init__(
-        self, extractor: FeatureExtractor | dict[str, Any] | str, word_vectors: str | None = None
-    ) -> None:
-        if not isinstance(extractor, FeatureExtractor):
+    def __init__(self, extractor: FeatureExtractor, word_vectors: str | None = None) -> None:
+        given: Any = extractor  # a spec is taken too (as recipes and manifests hold it)
+        if not isinstance(given, FeatureExtractor):
             from cospeech.features.pipeline import build_extractor
 
-            extractor = build_extractor(
-                extractor, "interlocutor.extractor", word_vectors=word_vectors
-            )
+            extractor = build_extractor(given, "interlocutor.extractor", word_vectors=word_vectors)
         if isinstance(extractor, InterlocutorFeatures):
             raise ConfigError("interlocutor: the inner extractor cannot be another interlocutor")
         self.inner = extractor
@@ -90,10 +87,11 @@ class InterlocutorMotion(FeatureExtractor):
 
     group = "interlocutor_motion"
 
-    def __init__(self, representation: MotionRepresentation | dict[str, Any] | str) -> None:
-        if not isinstance(representation, MotionRepresentation):
+    def __init__(self, representation: MotionRepresentation) -> None:
+        given: Any = representation  # a spec is taken too
+        if not isinstance(given, MotionRepresentation):
             representation = instantiate(
-                representation, REPRESENTATIONS, field="interlocutor_motion.representation"
+                given, REPRESENTATIONS, field="interlocutor_motion.representation"
             )
         if representation.joints is None:
             raise ConfigError(

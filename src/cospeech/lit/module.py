@@ -58,7 +58,8 @@ class GestureModule(lightning.LightningModule):
 
     def __init__(
         self,
-        network: Tacotron2Gesture | dict[str, Any] | None = None,
+        # Typed with the parts' classes for LightningCLI; specs are taken too (checkpoints).
+        network: Tacotron2Gesture | None = None,
         loss: dict[str, LossTerm] | None = None,
         root_channels: int = 3,
         lr: float = 1e-4,
@@ -79,8 +80,9 @@ class GestureModule(lightning.LightningModule):
                 )
             smoothing = (int(window), int(order))
         self.nonfinite = nonfinite
+        given: Any = network
         self.model: Tacotron2Gesture = (
-            network if isinstance(network, Tacotron2Gesture) else build_network(network)
+            given if isinstance(given, Tacotron2Gesture) else build_network(given)
         )
         out_dim = self.model.decoder.out_dim
         self.normalize_motion = normalize_motion

@@ -75,7 +75,9 @@ class Tacotron2Gesture(Part, nn.Module):
         prenet_dim: int = 256,
         attention_rnn_dim: int = 1024,
         decoder_rnn_dim: int = 1024,
-        attention: Callable[[int, int], Attention] | Attention | dict[str, Any] | str | None = (
+        # Typed as LightningCLI's factory alone (it reads the default's arguments from this
+        # lambda); an Attention, a spec or None are taken too, as the docstring says.
+        attention: Callable[[int, int], Attention] = (
             lambda query_dim, memory_dim: LocalityConstrainedAttention(
                 query_dim, memory_dim, attention_dim=128, n_filters=32, kernel_size=31, window=30
             )
@@ -88,29 +90,29 @@ class Tacotron2Gesture(Part, nn.Module):
         inference_prenet_dropout: bool = True,
     ) -> None:
         super().__init__()
-        if attention is None:
-            attention = LocalityConstrainedAttention(attention_rnn_dim, encoder_dim)
-        elif isinstance(attention, dict | str) or not callable(attention):
-            attention = instantiate(
-                attention,
-                ATTENTIONS,
-                field="attention",
-                query_dim=attention_rnn_dim,
+        given: Any = attention
+        if given is None:
+            built: Attention = LocalityConstrainedAttention(attention_rnn_dim, encoder_dim)
+        elif isinstance(given, Attention):
+            built = given
+        elif isinstance(given, dict | str) or not callable(given):
+            built = instantiate(
+                given, ATTENTIONS, field="attention", query_dim=attention_rnn_dim,
                 memory_dim=encoder_dim,
-            )
-        elif not isinstance(attention, Attention):  # a factory, as LightningCLI gives it
-            attention = attention(attention_rnn_dim, encoder_dim)
-            if not isinstance(attention, Attention):
+            )  # fmt: skip
+        else:  # a factory, as LightningCLI gives it
+            built = given(attention_rnn_dim, encoder_dim)
+            if not isinstance(built, Attention):
                 raise ConfigError(
-                    f"attention: the factory gave a {type(attention).__name__}, not an Attention"
+                    f"attention: the factory gave a {type(built).__name__}, not an Attention"
                 )
         # Recorded as the spec of what was built: its two sizes are this network's to give.
-        self.record_argument("attention", part_spec(attention, skip=("query_dim", "memory_dim")))
+        self.record_argument("attention", part_spec(built, skip=("query_dim", "memory_dim")))
         self.encoder = self.encoder_class(in_dim, encoder_dim, encoder_convolutions, encoder_kernel)
         self.decoder = self.decoder_class(
             out_dim,
             encoder_dim,
-            attention,
+            built,
             prenet_dim,
             attention_rnn_dim,
             decoder_rnn_dim,
