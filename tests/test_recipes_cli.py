@@ -82,11 +82,28 @@ def test_a_parts_arguments_are_listed(capsys):
     assert "--attention.window WINDOW" in out and "default: 30" in out
 
 
-def test_a_wrong_argument_of_a_part_is_refused_by_name(capsys):
-    with pytest.raises(SystemExit) as exit_:
-        main(["fit", "--config", "tiny", "--model.network.attention.init_args.windw", "20"])
-    assert exit_.value.code == 2
-    assert "windw" in capsys.readouterr().err
+@pytest.mark.parametrize(
+    ("option", "message"),
+    [
+        (
+            ["--model.network.attention.init_args.windw", "20"],
+            "model.network.attention: Option 'windw' is not accepted",
+        ),
+        (
+            ["--model.network.attention.window", "wide"],
+            "model.network.attention.window: expected int. Got value: wide",
+        ),
+        (
+            ["--model.network.attention", "fancy"],
+            "unknown attention 'fancy'; registered: content, forward, locality_constrained, "
+            "location_sensitive, stepwise_monotonic (or give a dotted class path)",
+        ),
+        (["--data.batch_size", "x"], "data.batch_size: expected int. Got value: x"),
+    ],
+)
+def test_a_wrong_option_is_one_line_naming_it(capsys, option, message):
+    assert main(["fit", "--config", "tiny", *option]) == 2
+    assert capsys.readouterr().err == f"cospeech fit: error: {message}\n"
 
 
 # The paper's numbers (DESIGN.md's table of the preset) where --print_config shows them.
@@ -224,3 +241,34 @@ def test_the_same_recipe_written_two_ways_shares_one_cache(small):
         progress=False,
     )
     assert summary.written == 0 and summary.up_to_date == 3
+
+
+def test_the_print_config_commands_of_the_training_page_run(capsys, tmp_path, monkeypatch):
+    """docs/training.md's block of --print_config and help commands, each through cli.main."""
+    import re
+    import shlex
+    from pathlib import Path
+
+    page = (Path(__file__).parent.parent / "docs" / "training.md").read_text(encoding="utf-8")
+    (block,) = [b for b in re.findall(r"```bash\n(.*?)```", page, re.S) if "--print_config" in b]
+    monkeypatch.chdir(tmp_path)
+    outputs = []
+    for line in block.replace("\\\n", " ").splitlines():
+        words = shlex.split(line, comments=True)
+        if not words:
+            continue
+        target = None
+        if ">" in words:
+            words, target = words[: words.index(">")], words[words.index(">") + 1]
+        assert words[0] == "cospeech"
+        with pytest.raises(SystemExit) as exit_:
+            main(words[1:])
+        assert exit_.value.code == 0, line
+        out = capsys.readouterr().out
+        if target is not None:
+            Path(target).write_text(out, encoding="utf-8")
+        outputs.append(out)
+    assert outputs[0] == outputs[1]  # the printed config rebuilds the same config
+    assert "window: 20" in outputs[2]
+    assert "Rot6DRepresentation" in outputs[3] and "Rot6DRepresentation" in outputs[4]
+    assert "--attention.window WINDOW" in outputs[5]

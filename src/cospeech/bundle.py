@@ -47,7 +47,7 @@ __all__ = [
 ]
 
 # What a checkpoint holding a value of the wrong kind makes the code that reads it raise.
-MALFORMED = (TypeError, ValueError, LookupError, AttributeError, RuntimeError)
+MALFORMED = (TypeError, ValueError, LookupError, AttributeError, RuntimeError, ArithmeticError)
 
 BUNDLE_KEY = "cospeech"
 BUNDLE_VERSION = 1

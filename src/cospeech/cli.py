@@ -484,13 +484,23 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _lightning(argv: list[str]) -> int:
+    debug = "--debug" in argv
+
     def run() -> int:
+        from cospeech.lit.aliases import argument_error_message
         from cospeech.lit.cli import run_lightning_cli
 
-        run_lightning_cli([a for a in argv if a != "--debug"])
+        try:
+            run_lightning_cli([a for a in argv if a != "--debug"])
+        except argparse.ArgumentError as exc:  # an option or config value: a usage error
+            if debug:
+                raise
+            message = argument_error_message(exc)
+            print(f"cospeech {argv[0]}: error: {message}", file=sys.stderr)
+            return 2
         return 0
 
-    return _reporting(run, "--debug" in argv, f"cospeech {argv[0]}")
+    return _reporting(run, debug, f"cospeech {argv[0]}")
 
 
 def _reporting(command: Callable[[], int], debug: bool, prog: str) -> int:

@@ -30,10 +30,14 @@ __all__ = ["ENTRY_POINT_GROUP", "import_modules", "load_entry_points"]
 ENTRY_POINT_GROUP = "cospeech.parts"
 
 _loaded: set[str] = set()
+_scanned = False
 
 
-def load_entry_points() -> list[str]:
+def load_entry_points(rescan: bool = False) -> list[str]:
     """Imports the module of every installed ``cospeech.parts`` entry point (once each).
+
+    The installed packages are scanned once per process (a scan reads every package's
+    metadata); ``rescan`` looks again, for a package installed since.
 
     Returns:
         The entry points' values (``module`` or ``module:attribute``) loaded by this call.
@@ -41,6 +45,9 @@ def load_entry_points() -> list[str]:
     Raises:
         ConfigError: Naming the entry point and its package when importing it fails.
     """
+    global _scanned
+    if _scanned and not rescan:
+        return []
     loaded = []
     for point in entry_points(group=ENTRY_POINT_GROUP):
         if point.value in _loaded:
@@ -55,6 +62,7 @@ def load_entry_points() -> list[str]:
             ) from exc
         _loaded.add(point.value)
         loaded.append(point.value)
+    _scanned = True
     return loaded
 
 

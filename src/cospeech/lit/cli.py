@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import sys
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,17 +23,11 @@ from lightning.pytorch.cli import LightningCLI
 from cospeech.config import resolve_recipe
 from cospeech.data.datamodule import GestureDataModule
 from cospeech.features.audio import preload_librosa
+from cospeech.lit.aliases import install_aliases
 from cospeech.lit.callbacks import LastCheckpoint
 from cospeech.lit.module import GestureModule
-from cospeech.registry import registries
 
-__all__ = [
-    "SUBCOMMANDS",
-    "GestureCLI",
-    "install_aliases",
-    "resolve_config_args",
-    "run_lightning_cli",
-]
+__all__ = ["SUBCOMMANDS", "GestureCLI", "fit_summary", "resolve_config_args", "run_lightning_cli"]
 
 SUBCOMMANDS = ("fit", "validate", "test", "predict")
 
@@ -56,44 +50,6 @@ def resolve_config_args(args: Sequence[str]) -> list[str]:
         else:
             out.append(arg)
     return out
-
-
-def _classes(typehint: Any) -> list[type]:
-    if isinstance(typehint, type):
-        return [typehint]
-    if isinstance(typehint, tuple):
-        return [c for t in typehint for c in _classes(t)]
-    return [c for t in getattr(typehint, "__args__", ()) for c in _classes(t)]
-
-
-def _alias_resolver(original: Callable[[Any, str], str]) -> Callable[[Any, str], str]:
-    def resolve(typehint: Any, name: str) -> str:
-        if isinstance(name, str) and "." not in name:
-            for registry in registries():
-                path = registry.resolve_alias(name)
-                cls = registry.get(name) if path else None
-                if cls is not None and any(issubclass(cls, c) for c in _classes(typehint)):
-                    return path  # type: ignore[return-value]
-        return original(typehint, name)
-
-    resolve.cospeech_aliases = True  # type: ignore[attr-defined]
-    return resolve
-
-
-def install_aliases() -> None:
-    """Makes jsonargparse resolve cospeech's registry aliases as ``class_path`` values.
-
-    jsonargparse resolves a name without dots by class name only and has no hook for a
-    registry's aliases, so its one resolver function is wrapped: an alias registered for a
-    subclass of the argument's type resolves to that class's dotted path; any other name goes
-    on to jsonargparse as before.
-    """
-    from jsonargparse import _from_config, _typehints
-
-    for module in (_typehints, _from_config):
-        current = module.resolve_class_path_by_name
-        if not getattr(current, "cospeech_aliases", False):
-            module.resolve_class_path_by_name = _alias_resolver(current)  # type: ignore[attr-defined]
 
 
 class GestureCLI(LightningCLI):
@@ -149,7 +105,8 @@ def run_lightning_cli(args: Sequence[str], **kwargs: Any) -> GestureCLI:
         return GestureCLI(
             GestureModule,
             GestureDataModule,
-            parser_kwargs={"parser_mode": "omegaconf"},
+            # Errors raised, not printed with the whole usage: cli.main prints one line.
+            parser_kwargs={"parser_mode": "omegaconf", "exit_on_error": False},
             save_config_kwargs={"overwrite": True},
             # The module builds its own Adam from model.lr and model.weight_decay (the paper's);
             # Lightning's --optimizer options would print as null and could not replace it.
