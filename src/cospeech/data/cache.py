@@ -3,7 +3,8 @@
 Layout of a cache folder::
 
     manifest.json          spec (features, representation), its hash, column names and slices,
-                           normalisation statistics, representation state, clip list, problems
+                           normalisation statistics, representation state, clip list, problems,
+                           absent_word_vectors (text columns left zero for want of vectors)
     <split>/<name>.npz     features (frames, D) float32, motion (frames, C) float32 when the
                            clip has motion, speaker, spec hash
 
@@ -141,13 +142,13 @@ def _first_difference(a: Any, b: Any, path: str) -> tuple[str, Any, Any] | None:
     return None if a == b else (path, a, b)
 
 
-def warn_no_word_vectors(pipeline: FeaturePipeline, where: str) -> None:
-    """Warns when a pipeline's word-vector columns will all be zero."""
-    if pipeline.word_vector_dim:
+def warn_no_word_vectors(columns: int, where: str) -> None:
+    """Warns when ``columns`` word-vector columns of the features will all be zero."""
+    if columns:
         warnings.warn(
-            f"{where}: no word vectors: the {pipeline.word_vector_dim} text columns of the "
-            "features will all be zero. Give the fastText file (--word-vectors, or "
-            "data.word_vectors in a recipe) for the model's text input",
+            f"{where}: no word vectors: the {columns} text columns of the features will all be "
+            "zero. Give the fastText file (--word-vectors, or data.word_vectors in a recipe) "
+            "for the model's text input",
             stacklevel=3,
         )
 
@@ -278,8 +279,7 @@ def preprocess(
     # worker process (where a failing initializer only breaks the pool); an in-process run then
     # uses them as they are.
     _init_worker(spec, wv, None)
-    if wv is None:
-        warn_no_word_vectors(_WORKER["pipeline"], f"preprocess {root}")
+    warn_no_word_vectors(_WORKER["pipeline"].absent_word_vectors, f"preprocess {root}")
     speaker_counts = [
         e.get("init_args", {}).get("n_speakers")
         for e in spec["features"].get("extractors", [])
@@ -399,6 +399,7 @@ def _write_manifest(
             "spec": spec,
             "spec_hash": spec_hash,
             "feature_names": pipeline.names,
+            "absent_word_vectors": pipeline.absent_word_vectors,
             "slices": {g: [s.start, s.stop] for g, s in pipeline.slices.items()},
             "stats": None if stats is None else stats.to_dict(),
             "train_splits": list(train_splits),

@@ -26,7 +26,6 @@ from cospeech.errors import ConfigError
 from cospeech.features.pipeline import FeaturePipeline
 from cospeech.motion.representations import MotionRepresentation
 from cospeech.parts import part_spec
-from cospeech.registry import registered_only
 from cospeech.seeding import KeyedCropSampler, base_seed, global_batch
 
 __all__ = ["CachedClip", "GestureBatch", "GestureDataModule", "collate_clips"]
@@ -254,11 +253,8 @@ class GestureDataModule(lightning.LightningDataModule):
         check_cache_spec(
             self.manifest, self.spec["features"], self.spec["representation"], self.cache
         )
-        spec = self.manifest["spec"]
-        if spec.get("word_vectors") is None:
-            with registered_only():
-                pipeline = FeaturePipeline.from_config(spec["features"])
-            warn_no_word_vectors(pipeline, f"data.cache {self.cache}")
+        absent = self.manifest.get("absent_word_vectors", 0)
+        warn_no_word_vectors(absent, f"data.cache {self.cache}")
         stats = feature_stats(self.manifest) if self.normalize else None
         for split in {*self.train_splits, *self.val_splits, *self.test_splits}:
             loaded = []

@@ -47,8 +47,8 @@ class FeatureExtractor(Part, ABC):
         return [f"{self.group}_{i}" for i in range(self.dim)]
 
     @property
-    def word_vector_dim(self) -> int:
-        """Columns that come from word vectors (zero when none are given)."""
+    def absent_word_vectors(self) -> int:
+        """Columns that take word vectors but have none loaded, so are all zero."""
         return 0
 
     @abstractmethod

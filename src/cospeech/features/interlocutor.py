@@ -51,8 +51,7 @@ class InterlocutorFeatures(FeatureExtractor):
         if isinstance(extractor, InterlocutorFeatures):
             raise ConfigError("interlocutor: the inner extractor cannot be another interlocutor")
         self.inner = extractor
-        # Its spec, not the object: the word vectors are named beside a spec, not inside.
-        self.record_argument("extractor", part_spec(extractor, skip=("word_vectors",)))
+        self.record_argument("extractor", part_spec(extractor))  # its spec, not the object
         self.group = f"interlocutor_{extractor.group}"
         self.normalize = extractor.normalize
 
@@ -65,8 +64,8 @@ class InterlocutorFeatures(FeatureExtractor):
         return [f"interlocutor_{n}" for n in self.inner.names]
 
     @property
-    def word_vector_dim(self) -> int:  # noqa: D102
-        return self.inner.word_vector_dim
+    def absent_word_vectors(self) -> int:  # noqa: D102
+        return self.inner.absent_word_vectors
 
     def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
         return self.inner(_other(clip, self.group))

@@ -72,10 +72,15 @@ def build_extractor(spec: Any, field: str, **overrides: Any) -> FeatureExtractor
         overrides: Arguments added to ``init_args`` when the class takes them and they are not
             None (e.g. ``word_vectors=path``).
     """
-    class_path, _ = class_spec(spec, field)
+    class_path, init_args = class_spec(spec, field)
     accepted = inspect.signature(FEATURES.get(class_path)).parameters
     extra = {key: v for key, v in overrides.items() if key in accepted and v is not None}
-    return instantiate(spec, FEATURES, field=field, **extra)
+    extractor = instantiate(spec, FEATURES, field=field, **extra)
+    # The spec it records is the one given: an override (a word vectors file) is named beside
+    # specs (a cache's manifest, a checkpoint's bundle), not in them.
+    for key in extra.keys() - init_args.keys():
+        extractor.record_argument(key, accepted[key].default)
+    return extractor
 
 
 # final: LightningCLI then takes its arguments as a group (data.features.extractors), with no
@@ -107,18 +112,13 @@ class FeaturePipeline:
         self.dim = start
 
     def spec(self) -> dict[str, Any]:
-        """The plain-data spec ``{extractors, zero}`` that rebuilds it (:meth:`from_config`).
-
-        Word vectors given as an override are left out: a spec names its word vectors file
-        beside it (the cache's manifest, the checkpoint's bundle), not inside.
-        """
-        extractors = [part_spec(e, skip=("word_vectors",)) for e in self.extractors]
-        return {"extractors": extractors, "zero": list(self.zero)}
+        """The plain-data spec ``{extractors, zero}`` that rebuilds it (:meth:`from_config`)."""
+        return {"extractors": [part_spec(e) for e in self.extractors], "zero": list(self.zero)}
 
     @property
-    def word_vector_dim(self) -> int:
-        """Columns that come from word vectors (zero without them)."""
-        return sum(e.word_vector_dim for e in self.extractors)
+    def absent_word_vectors(self) -> int:
+        """Columns that take word vectors but have none loaded, so are all zero."""
+        return sum(e.absent_word_vectors for e in self.extractors)
 
     @property
     def names(self) -> list[str]:

@@ -93,8 +93,8 @@ class TranscriptExtractor(FeatureExtractor):
         self.require_transcript = require_transcript
 
     @property
-    def word_vector_dim(self) -> int:  # noqa: D102
-        return self.vector_dim
+    def absent_word_vectors(self) -> int:  # noqa: D102
+        return self.vector_dim if self.word_vectors is None else 0
 
     @property
     def dim(self) -> int:  # noqa: D102
