@@ -276,7 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"cospeech {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of input errors")
-    parser.add_argument(
+    parser.add_argument(  # main() takes it off the line before parsing: here for --help
         "--import",
         metavar="MODULE",
         action="append",
@@ -460,13 +460,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     given = list(sys.argv[1:] if argv is None else argv)
     argv = given
 
-    def take() -> int:
+    def load_parts() -> int:
         nonlocal argv
         modules, argv = _take_imports(given)
         return _load_plugins(modules)
 
     # The user's parts first: every command's recipes and checkpoints may name them.
-    status = _reporting(take, "--debug" in given, "cospeech")
+    status = _reporting(load_parts, "--debug" in given, "cospeech")
     if status:
         return status
     if argv and argv[0] in ("fit", "validate", "test", "predict"):
