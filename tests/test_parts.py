@@ -84,3 +84,10 @@ def test_an_override_is_not_recorded_but_an_explicit_value_is(tmp_path):
 def test_a_value_that_is_no_plain_data_is_refused_by_name():
     with pytest.raises(ConfigError, match=r"loss\.fn: a function cannot be written"):
         plain({"fn": lambda x: x}, "loss")
+
+
+def test_the_networks_are_listed(capsys):
+    from cospeech.cli import main
+
+    assert main(["list", "network"]) == 0
+    assert capsys.readouterr().out == "network: tacotron2\n"

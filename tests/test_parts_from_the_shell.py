@@ -35,12 +35,14 @@ def shell(tmp_path_factory) -> tuple[Path, dict[str, str]]:
     return root, dict(os.environ)
 
 
-def fit(root: Path, env: dict[str, str], name: str, *extra: str) -> Path:
+def fit(root: Path, env: dict[str, str], name: str, *extra: str):
+    """The checkpoint of a 3-step fit, and the finished process."""
     args = ["fit", "--config", "tiny", "--trainer.max_steps", "3", *QUIET]
     args += ["--trainer.default_root_dir", f"runs/{name}", *extra]
     done = run(*args, cwd=root, env=env)
-    assert "cospeech fit: finished at step 3" in done.stderr
-    return root / "runs" / name / "lightning_logs" / "version_0" / "checkpoints" / "last.ckpt"
+    assert "cospeech fit: finished at step 3\n" in done.stderr
+    last = root / "runs" / name / "lightning_logs" / "version_0" / "checkpoints" / "last.ckpt"
+    return last, done
 
 
 DATA = ["--data.root", "corpus", "--data.word_vectors", "corpus/vectors.vec"]
@@ -52,14 +54,24 @@ def test_an_unregistered_part_trains_and_its_checkpoint_says_what_to_do(shell):
         "from cospeech.nn.attention import ContentAttention\n\n\n"
         "class PlainAttention(ContentAttention):\n    pass\n"
     )
-    checkpoint = fit(
+    # Found in the current folder without --import, as python -m would; announced as such.
+    checkpoint, done = fit(
         root, env, "unregistered", *DATA, "--data.cache", "cache",
-        "--model.network.attention", "unregistered.PlainAttention", "--import", "unregistered",
+        "--model.network.attention", "unregistered.PlainAttention",
     )  # fmt: skip
-    done = run("--import", "unregistered", "generate", "--checkpoint", str(checkpoint),
-               "--wav", "corpus/tst/wav", "-o", "out", cwd=root, env=env, status=1)  # fmt: skip
+    assert (
+        "cospeech fit: warning: unregistered.PlainAttention is not registered: this run trains, "
+        "but its checkpoints will not generate until the class is registered in its module"
+    ) in done.stderr
+    done = run("generate", "--checkpoint", str(checkpoint), "--wav", "corpus/tst/wav",
+               "-o", "out", cwd=root, env=env, status=1)  # fmt: skip
     assert "'unregistered.PlainAttention' is not registered" in done.stderr
     assert "--import MODULE" in done.stderr
+    # Imported, it is still not registered: the message says to register it.
+    done = run("--import", "unregistered", "generate", "--checkpoint", str(checkpoint),
+               "--wav", "corpus/tst/wav", "-o", "out", cwd=root, env=env, status=1)  # fmt: skip
+    assert "'unregistered.PlainAttention' is imported but not registered" in done.stderr
+    assert "@ATTENTIONS.register('my_attention')" in done.stderr
 
 
 def test_a_missing_import_is_one_line(shell):

@@ -18,6 +18,7 @@ if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
 def _registries() -> dict[str, object]:
     from cospeech.features import FEATURES
     from cospeech.losses import LOSSES
+    from cospeech.models import NETWORKS
     from cospeech.motion.representations import REPRESENTATIONS
     from cospeech.nn.attention import ATTENTIONS
 
@@ -25,6 +26,7 @@ def _registries() -> dict[str, object]:
         "attention": ATTENTIONS,
         "feature": FEATURES,
         "loss": LOSSES,
+        "network": NETWORKS,
         "representation": REPRESENTATIONS,
     }
 
@@ -485,6 +487,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _lightning(argv: list[str]) -> int:
     debug = "--debug" in argv
+    # A recipe's dotted path is found in the current folder too, as `python -m` would.
+    if "" not in sys.path and str(Path.cwd()) not in sys.path:
+        sys.path.append(str(Path.cwd()))
 
     def run() -> int:
         from cospeech.lit.aliases import argument_error_message

@@ -24,7 +24,7 @@ from typing import Any
 from cospeech.errors import ConfigError
 from cospeech.registry import alias_of_class
 
-__all__ = ["Part", "part_spec", "plain"]
+__all__ = ["Part", "part_spec", "plain", "unregistered"]
 
 
 class Part:
@@ -105,3 +105,17 @@ def plain(value: Any, field: str = "value") -> Any:
         f"{field}: a {type(value).__name__} cannot be written into a config or checkpoint; "
         "give plain values (numbers, strings, lists, mappings) or parts"
     )
+
+
+def unregistered(spec: Any) -> list[str]:
+    """The class paths of a spec (or of nested specs) that name no registered class.
+
+    :func:`part_spec` writes registered classes by alias, so these are the dotted ones: parts
+    a checkpoint could not rebuild.
+    """
+    if isinstance(spec, Mapping):
+        found = [spec["class_path"]] if "." in str(spec.get("class_path", "")) else []
+        return found + [p for value in spec.values() for p in unregistered(value)]
+    if isinstance(spec, list | tuple):
+        return [p for value in spec for p in unregistered(value)]
+    return []

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import importlib
 import re
+import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
@@ -113,6 +114,14 @@ class Registry(Generic[T]):
             for cls in self._classes.values():
                 if f"{cls.__module__}.{cls.__qualname__}" == name:
                     return cls
+            module_name, _, attr = name.rpartition(".")
+            if isinstance(getattr(sys.modules.get(module_name), attr, None), type):
+                raise RegistryError(
+                    f"{self.kind} {name!r} is imported but not registered, and a config from a "
+                    "file builds registered parts only: register it in its module (for an "
+                    "attention: @ATTENTIONS.register('my_attention')) and import that module "
+                    "as you do now"
+                )
             raise RegistryError(
                 f"{self.kind} {name!r} is not registered, and this config comes from a file, "
                 f"so nothing is imported for it; registered: {', '.join(self.names()) or 'none'}"

@@ -26,6 +26,7 @@ from cospeech.features.audio import preload_librosa
 from cospeech.lit.aliases import install_aliases
 from cospeech.lit.callbacks import LastCheckpoint
 from cospeech.lit.module import GestureModule
+from cospeech.parts import unregistered
 
 __all__ = ["SUBCOMMANDS", "GestureCLI", "fit_summary", "resolve_config_args", "run_lightning_cli"]
 
@@ -64,6 +65,13 @@ class GestureCLI(LightningCLI):
         callbacks = self.trainer.callbacks  # type: ignore[attr-defined]
         if not any(isinstance(c, LastCheckpoint) for c in callbacks):
             callbacks.append(LastCheckpoint())
+        specs = [dict(self.model.hparams), dict(getattr(self.datamodule, "hparams", {}))]
+        for path in sorted({p for spec in specs for p in unregistered(spec)}):
+            print(
+                f"cospeech fit: warning: {path} is not registered: this run trains, but its "
+                "checkpoints will not generate until the class is registered in its module",
+                file=sys.stderr,
+            )
 
     def after_fit(self) -> None:
         """Says what the run produced: checkpoint, step, logs, metrics."""
@@ -73,9 +81,7 @@ class GestureCLI(LightningCLI):
 
 def fit_summary(trainer: Any) -> str:
     """Lines naming a finished fit's last checkpoint, its step, log folder and losses."""
-    lines = [
-        f"cospeech fit: finished at step {trainer.global_step} (epoch {trainer.current_epoch})"
-    ]
+    lines = [f"cospeech fit: finished at step {trainer.global_step}"]
     for callback in trainer.checkpoint_callbacks:
         if isinstance(callback, ModelCheckpoint) and callback.last_model_path:
             lines.append(f"  last checkpoint  {callback.last_model_path}")
