@@ -40,13 +40,14 @@ class Part:
     def __new__(cls, *args: Any, **kwargs: Any) -> Any:  # noqa: D102
         obj = super().__new__(cls)
         arguments: dict[str, Any] = {}
+        signature = inspect.signature(cls.__init__)
         try:
-            bound = inspect.signature(cls.__init__).bind(obj, *args, **kwargs)
+            bound = signature.bind(obj, *args, **kwargs)
         except TypeError:
             pass  # wrong arguments: __init__ raises the proper error; unpickling passes none
         else:
             bound.apply_defaults()
-            parameters = inspect.signature(cls.__init__).parameters
+            parameters = signature.parameters
             for name, value in list(bound.arguments.items())[1:]:
                 if parameters[name].kind is inspect.Parameter.VAR_KEYWORD:
                     arguments.update(value)
