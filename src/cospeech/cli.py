@@ -6,13 +6,27 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NoReturn
 
 from cospeech import __version__
-from cospeech.errors import ConfigError, CospeechError
+from cospeech.errors import ConfigError, CospeechError, UsageError
+from cospeech.options import SEED, count, output_file, output_folder, real
 
 if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
     from cospeech.generate import GenerationInput
+
+
+#: ``--joints`` of evaluate and train-fgd (cospeech.metrics.positions.JOINT_SETS, and all).
+JOINTS = ("all", "full", "upper")
+# Speed histograms larger than this are a typo in --bin-width or --max-speed.
+_MAX_BINS = 10**6
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors raised as :class:`UsageError` (one line at the boundary), not printed."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(f"{message} (see {self.prog} --help)", prog=self.prog)
 
 
 def _registries() -> dict[str, object]:
@@ -54,6 +68,7 @@ def _cmd_bvh_info(args: argparse.Namespace) -> int:
 def _cmd_preprocess(args: argparse.Namespace) -> int:
     from cospeech.data.cache import preprocess
 
+    output_folder(args.out, "--out")
     summary = preprocess(
         args.data,
         args.out,
@@ -72,6 +87,7 @@ def _cmd_preprocess(args: argparse.Namespace) -> int:
 def _cmd_synthetic(args: argparse.Namespace) -> int:
     from cospeech.data.synthetic import write_synthetic_corpus, write_synthetic_dyadic_corpus
 
+    output_folder(args.out, "--out")
     clips = {"trn": args.train, "val": args.val, "tst": args.test}
     write = write_synthetic_dyadic_corpus if args.dyadic else write_synthetic_corpus
     root = write(
@@ -142,13 +158,25 @@ def _interlocutor(args: argparse.Namespace, wav: Path | None = None) -> Generati
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:
-    from cospeech.generate import Generator
+    from cospeech.checkpoint import local_path
+    from cospeech.generate import Generator, torch_device
 
+    local_path(args.checkpoint, "--checkpoint")  # a URL is refused before anything is read
+    try:
+        device = torch_device(args.device)
+    except ConfigError as exc:
+        raise UsageError(f"--{exc}") from exc
     items, folder = _generation_inputs(args)
+    out = Path(args.out)
+    folder = folder or out.is_dir()
+    if folder:
+        output_folder(out, "-o/--out")
+    else:
+        output_file(out, "-o/--out")
     generator = Generator.from_checkpoint(
         args.checkpoint,
         word_vectors=args.word_vectors,
-        device=args.device,
+        device=device,
         batch_size=args.batch_size,
         prenet_dropout=False if args.no_dropout else None,
         seed=args.seed,
@@ -156,15 +184,12 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         quantize=args.quantize,
     )
     if folder:
-        written = generator.generate_to_folder(items, args.out, progress=not args.quiet)
+        written = generator.generate_to_folder(items, out, progress=not args.quiet)
         skipped = len(items) - len(written)
         note = f" ({skipped} already there, skipped)" if skipped else ""
         print(f"wrote {len(written)} BVH file(s) to {args.out}{note}")
         return 0
     motion = generator.generate_many(items)[0]
-    out = Path(args.out)
-    if out.is_dir():
-        out = out / f"{items[0].label}.bvh"
     motion.to_bvh(out)
     print(f"wrote {out}: {motion.n_frames} frames ({motion.duration:.2f} s)")
     return 0
@@ -173,6 +198,12 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from cospeech.metrics import evaluate_folders
 
+    if args.max_speed / args.bin_width > _MAX_BINS:
+        raise UsageError(
+            f"--max-speed {args.max_speed:g} / --bin-width {args.bin_width:g} makes "
+            f"{args.max_speed / args.bin_width:.3g} speed bins; expected at most {_MAX_BINS}"
+        )
+    out = output_folder(args.out, "--out")
     report = evaluate_folders(
         args.generated,
         args.natural,
@@ -184,8 +215,6 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         max_speed=args.max_speed,
     )
     print(report.table())
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     report.write_json(out / "metrics.json")
     report.write_csv(out / "metrics.csv")
     written = [out / "metrics.json", out / "metrics.csv"]
@@ -200,6 +229,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 def _cmd_train_fgd(args: argparse.Namespace) -> int:
     from cospeech.metrics import load_folder, train_fgd_model
 
+    output_file(args.out, "-o/--out")
     natural = load_folder(args.natural, args.joints, progress=not args.quiet)
     model, mse = train_fgd_model(
         [s.positions for s in natural],
@@ -223,7 +253,11 @@ def _cmd_train_fgd(args: argparse.Namespace) -> int:
 
 def _cmd_render(args: argparse.Namespace) -> int:
     from cospeech.render import render_motion
+    from cospeech.render.preview import FORMATS
 
+    if Path(args.out).suffix.lower() not in FORMATS:
+        raise UsageError(f"-o/--out {args.out}: expected a {', '.join(FORMATS)} file")
+    output_file(args.out, "-o/--out")
     result = render_motion(
         args.out,
         args.motions,
@@ -242,7 +276,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _train_fgd_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="cospeech evaluate train-fgd",
         description="Train the motion autoencoder that defines FGD on a folder of natural BVH; "
         "the file it writes carries the window, joints and normalisation, for "
@@ -251,13 +285,13 @@ def _train_fgd_parser() -> argparse.ArgumentParser:
     p.add_argument("--debug", action="store_true", help="show tracebacks of input errors")
     p.add_argument("--natural", required=True, help="folder of natural BVH")
     p.add_argument("-o", "--out", required=True, help="the model file to write (e.g. fgd30.pt)")
-    p.add_argument("--joints", default="all", help="all | full | upper (default: %(default)s)")
-    p.add_argument("--window", type=int, default=30, help="frames per window (30, 60, 90)")
-    p.add_argument("--stride", type=int, default=5, help="frames between window starts")
-    p.add_argument("--steps", type=int, default=2000, help="training steps")
-    p.add_argument("--batch-size", type=int, default=64)
-    p.add_argument("--lr", type=float, default=1e-3)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--joints", default="all", choices=JOINTS, help="joint set (default: all)")
+    p.add_argument("--window", type=count(4, 10**4), default=30, help="frames per window (30, 60)")
+    p.add_argument("--stride", type=count(1, 10**4), default=5, help="frames between windows")
+    p.add_argument("--steps", type=count(1, 10**7), default=2000, help="training steps")
+    p.add_argument("--batch-size", type=count(1, 2**16), default=64)
+    p.add_argument("--lr", type=real(0, 10, low_open=True), default=1e-3)
+    p.add_argument("--seed", type=SEED, default=0)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_train_fgd)
     return p
@@ -266,13 +300,14 @@ def _train_fgd_parser() -> argparse.ArgumentParser:
 def _cmd_demo(args: argparse.Namespace) -> int:
     from cospeech.demo import run_demo
 
+    output_folder(args.out, "--out")
     run_demo(args.out, steps=args.steps, progress=not args.quiet)
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``cospeech`` command."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="cospeech",
         description="Co-speech gesture generation: speech audio + transcript + speaker -> BVH.",
     )
@@ -296,7 +331,9 @@ def build_parser() -> argparse.ArgumentParser:
         "clip and compares the held-out error with the mean pose's.",
     )
     p.add_argument("--out", default="cospeech-demo", help="output folder (default: %(default)s)")
-    p.add_argument("--steps", type=int, default=None, help="training steps (default: the recipe's)")
+    p.add_argument(
+        "--steps", type=count(1, 10**7), default=None, help="training steps (default: the recipe's)"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_demo)
     for name, what in (
@@ -320,18 +357,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint", required=True, help="the .ckpt file")
     p.add_argument("--wav", help="speech audio file, or a folder of .wav files")
     p.add_argument("--tsv", help="its transcript (file, or folder of .tsv with the same stems)")
-    p.add_argument("--speaker", type=int, help="zero-based speaker index (default: none)")
+    p.add_argument("--speaker", type=count(0), help="zero-based speaker index (default: none)")
     p.add_argument("--interlocutor-wav", help="the interlocutor's audio (file or folder)")
     p.add_argument("--interlocutor-tsv", help="the interlocutor's transcript (file or folder)")
     p.add_argument("--interlocutor-bvh", help="the interlocutor's motion (file or folder)")
-    p.add_argument("--interlocutor-speaker", type=int, help="its zero-based speaker index")
+    p.add_argument("--interlocutor-speaker", type=count(0), help="its zero-based speaker index")
     p.add_argument("--data", help="a GENEA 2022- or 2023-layout dataset root instead of --wav")
     p.add_argument("--split", default="tst", help="its split (default: %(default)s)")
     p.add_argument("-o", "--out", required=True, help="output .bvh file, or folder")
     p.add_argument("--word-vectors", help="the .vec/.bin file, if the checkpoint only names it")
     p.add_argument("--device", default="cpu", help="torch device (default: %(default)s)")
-    p.add_argument("--batch-size", type=int, default=16, help="clips decoded together")
-    p.add_argument("--seed", type=int, default=0, help="seed of the inference-time dropout")
+    p.add_argument("--batch-size", type=count(1, 4096), default=16, help="clips decoded together")
+    p.add_argument("--seed", type=SEED, default=0, help="seed of the inference-time dropout")
     p.add_argument(
         "--no-dropout", action="store_true", help="turn the prenets' inference dropout off"
     )
@@ -361,11 +398,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--natural", required=True, help="folder of natural BVH")
     p.add_argument("--audio", help="folder of the speech (<stem>.wav), for beat consistency")
     p.add_argument("--fgd", nargs="+", action="extend", help="FGD model file(s)")
-    p.add_argument("--joints", default="all", help="all | full | upper (default: %(default)s)")
+    p.add_argument("--joints", default="all", choices=JOINTS, help="joint set (default: all)")
     p.add_argument("--out", default="evaluation", help="output folder (default: %(default)s)")
     p.add_argument("--plots", action="store_true", help="also speed-histogram, per-joint PNGs")
-    p.add_argument("--bin-width", type=float, default=2.5, help="speed bin width, units/s")
-    p.add_argument("--max-speed", type=float, default=250.0, help="last speed edge, units/s")
+    p.add_argument(
+        "--bin-width", type=real(0, 1e6, low_open=True), default=2.5, help="speed bin, units/s"
+    )
+    p.add_argument(
+        "--max-speed", type=real(0, 1e7, low_open=True), default=250.0, help="last edge, units/s"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_evaluate)
     p = sub.add_parser(
@@ -379,12 +420,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--out", required=True, help="output .png, .gif or .mp4")
     p.add_argument("--titles", nargs="+", help="a title per file (default: file stems)")
     p.add_argument("--audio", help="speech to mux into an MP4")
-    p.add_argument("--views", nargs="+", default=["front", "side"], help="front, side, top")
-    p.add_argument("--start", type=float, default=0.0, help="first second shown")
-    p.add_argument("--duration", type=float, help="seconds shown (default: to the end)")
-    p.add_argument("--panel", type=int, help="pixels per panel (default 360; 240 for PNG)")
-    p.add_argument("--frames", type=int, default=8, help="poses on a PNG sheet")
-    p.add_argument("--gif-fps", type=float, default=15.0, help="GIF frame rate")
+    p.add_argument(
+        "--views", nargs="+", default=["front", "side"], choices=["front", "side", "top"]
+    )
+    p.add_argument("--start", type=real(0, 1e6), default=0.0, help="first second shown")
+    p.add_argument(
+        "--duration", type=real(0, 1e6, low_open=True), help="seconds shown (default: to the end)"
+    )
+    p.add_argument("--panel", type=count(32, 4096), help="pixels per panel (360; 240 for PNG)")
+    p.add_argument("--frames", type=count(1, 1000), default=8, help="poses on a PNG sheet")
+    p.add_argument(
+        "--gif-fps", type=real(0, 120, low_open=True), default=15.0, help="GIF frame rate"
+    )
     p.set_defaults(func=_cmd_render)
     p = sub.add_parser("list", help="list the registered parts of each kind")
     p.add_argument("kind", nargs="?", choices=sorted(_registries()), help="only this kind")
@@ -404,9 +451,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--recipe", default="genea2022_fsh", help="recipe name or YAML file")
     p.add_argument("--word-vectors", help="fastText .vec or .bin file for the transcript")
     p.add_argument("--splits", nargs="+", help="splits to process (default: all)")
-    p.add_argument("--workers", type=int, help="worker processes (default: up to 4)")
     p.add_argument(
-        "--max-mismatch", type=float, default=1.0, help="audio/motion length tolerance, s"
+        "--workers", type=count(0, 256), help="worker processes (default: up to 4; 0: none)"
+    )
+    p.add_argument(
+        "--max-mismatch", type=real(0, 1e6), default=1.0, help="audio/motion length tolerance, s"
     )
     p.add_argument("--strict", action="store_true", help="exit 1 if any clip had a problem")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -421,12 +470,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="GENEA 2023's dyadic layout: a main agent that listens to an interlocutor",
     )
     p.add_argument("--out", required=True, help="destination folder")
-    p.add_argument("--train", type=int, default=6, help="training clips")
-    p.add_argument("--val", type=int, default=2, help="validation clips")
-    p.add_argument("--test", type=int, default=1, help="test clips (no motion)")
-    p.add_argument("--seconds", type=float, default=20.0, help="length of each clip")
-    p.add_argument("--speakers", type=int, default=3, help="number of speakers")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--train", type=count(0, 10**4), default=6, help="training clips")
+    p.add_argument("--val", type=count(0, 10**4), default=2, help="validation clips")
+    p.add_argument("--test", type=count(0, 10**4), default=1, help="test clips (no motion)")
+    p.add_argument("--seconds", type=real(1, 3600), default=20.0, help="length of each clip, s")
+    p.add_argument("--speakers", type=count(1, 1000), default=3, help="number of speakers")
+    p.add_argument("--seed", type=SEED, default=0)
     p.set_defaults(func=_cmd_synthetic)
     return parser
 
@@ -440,7 +489,7 @@ def _take_imports(argv: list[str]) -> tuple[list[str], list[str]]:
         if arg == "--import":
             value = next(it, None)
             if value is None or value.startswith("-"):
-                raise ConfigError("--import: expected a module name or a .py file after it")
+                raise UsageError("--import: expected a module name or a .py file after it")
             modules.append(value)
         elif arg.startswith("--import="):
             modules.append(arg.split("=", 1)[1])
@@ -458,64 +507,87 @@ def _load_plugins(modules: Sequence[str]) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status."""
+    """Entry point; returns the exit status (0 done, 1 failed, 2 usage, 130 interrupted)."""
     given = list(sys.argv[1:] if argv is None else argv)
-    argv = given
+    debug = "--debug" in given
+    lightning = bool(given) and given[0] in ("fit", "validate", "test", "predict")
+    prog = f"cospeech {given[0]}" if lightning else "cospeech"
+    return _reporting(lambda: _run(given), debug, prog)
 
-    def load_parts() -> int:
-        nonlocal argv
-        modules, argv = _take_imports(given)
-        return _load_plugins(modules)
 
-    # The user's parts first: every command's recipes and checkpoints may name them.
-    status = _reporting(load_parts, "--debug" in given, "cospeech")
-    if status:
-        return status
+def _run(given: list[str]) -> int:
+    modules, argv = _take_imports(given)
+    _load_plugins(modules)  # the user's parts first: recipes and checkpoints may name them
     if argv and argv[0] in ("fit", "validate", "test", "predict"):
         return _lightning(argv)
     if argv[:2] == ["evaluate", "train-fgd"]:
-        parser = _train_fgd_parser()
-        args = parser.parse_args(argv[2:])
+        args = _train_fgd_parser().parse_args(argv[2:])
     else:
         parser = build_parser()
         args = parser.parse_args(argv)
         if args.command is None:
             parser.print_help()
             return 0
-    return _reporting(lambda: int(args.func(args)), args.debug, "cospeech")
+    return int(args.func(args))
 
 
 def _lightning(argv: list[str]) -> int:
-    debug = "--debug" in argv
     # A recipe's dotted path is found in the current folder too, as `python -m` would.
     if "" not in sys.path and str(Path.cwd()) not in sys.path:
         sys.path.append(str(Path.cwd()))
+    from cospeech.lit.aliases import argument_error_message
+    from cospeech.lit.cli import run_lightning_cli
 
-    def run() -> int:
-        from cospeech.lit.aliases import argument_error_message
-        from cospeech.lit.cli import run_lightning_cli
-
-        try:
-            run_lightning_cli([a for a in argv if a != "--debug"])
-        except argparse.ArgumentError as exc:  # an option or config value: a usage error
-            if debug:
-                raise
-            message = argument_error_message(exc)
-            print(f"cospeech {argv[0]}: error: {message}", file=sys.stderr)
-            return 2
-        return 0
-
-    return _reporting(run, debug, f"cospeech {argv[0]}")
+    try:
+        run_lightning_cli([a for a in argv if a != "--debug"])
+    except argparse.ArgumentError as exc:  # an option or config value: a usage error
+        raise UsageError(argument_error_message(exc)) from exc
+    except SystemExit as exc:
+        # Lightning ends an interrupted run (after its clean-up: last.ckpt) with exit(1).
+        if isinstance(exc.__context__, KeyboardInterrupt):
+            raise KeyboardInterrupt from exc
+        raise
+    return 0
 
 
 def _reporting(command: Callable[[], int], debug: bool, prog: str) -> int:
-    """Runs ``command``; an input error prints one line and gives status 1 (raised: --debug)."""
+    """The one boundary: what a user can cause ends in one line and an exit status.
+
+    ``CospeechError`` (bad input, a failed write) prints ``prog: error: ...`` and gives 1, a
+    :class:`UsageError` (an option) 2, an ``OSError`` that escaped with a file name 1, and
+    Ctrl-C ``prog: interrupted`` and 130 (files are written atomically, so nothing is half
+    done). ``--debug`` raises instead, for the traceback.
+    """
     try:
         return command()
+    except KeyboardInterrupt:
+        if debug:
+            raise
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    except UsageError as exc:
+        if debug:
+            raise
+        print(f"{exc.prog or prog}: error: {exc}", file=sys.stderr)
+        return 2
     except CospeechError as exc:
         if debug:
             raise
         print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a system error outside cospeech's own checks: say where
+        if debug:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"{prog}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 1
+    except MemoryError:
+        if debug:
+            raise
+        print(
+            f"{prog}: error: out of memory (an input or option far larger than expected?)",
+            file=sys.stderr,
+        )
         return 1
 
 

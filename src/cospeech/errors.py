@@ -18,6 +18,19 @@ class ConfigError(CospeechError, ValueError):
     """A recipe, config entry or registry name is invalid."""
 
 
+class UsageError(ConfigError):
+    """A command-line option has a value it cannot take; the command exits with status 2.
+
+    Args:
+        message: What is wrong and what was expected.
+        prog: The (sub)command whose option it is, for the message's prefix.
+    """
+
+    def __init__(self, message: str, prog: str | None = None) -> None:
+        super().__init__(message)
+        self.prog = prog
+
+
 class RegistryError(ConfigError, KeyError):
     """A registry name is unknown, taken twice, or names a class of the wrong kind."""
 
@@ -68,6 +81,10 @@ class MetadataError(InputFileError):
 
 class CheckpointError(InputFileError):
     """A checkpoint is unreadable, incomplete, or names parts that are not registered."""
+
+
+class OutputError(InputFileError):
+    """An output cannot be written: its folder is missing or read-only, or the disk is full."""
 
 
 class TrainingError(CospeechError, RuntimeError):

@@ -35,10 +35,11 @@ from cospeech.bundle import (
     finite_vector,
     malformed,
 )
+from cospeech.checkpoint import load_checkpoint
 from cospeech.data.clip import SAMPLE_RATE, Clip
 from cospeech.data.datamodule import collate_clips
 from cospeech.data.genea2023 import DyadicEntry, open_dataset
-from cospeech.errors import CheckpointError, CospeechError, GenerationError
+from cospeech.errors import CheckpointError, ConfigError, CospeechError, GenerationError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.models import Tacotron2Gesture, build_network
 from cospeech.motion import Motion, MotionRepresentation
@@ -48,7 +49,14 @@ from cospeech.nn.quantize import quantize as quantize_model
 from cospeech.plugins import load_entry_points
 from cospeech.registry import registered_only
 
-__all__ = ["GenerationInput", "Generator", "dataset_inputs", "decode_output", "load_checkpoint"]
+__all__ = [
+    "GenerationInput",
+    "Generator",
+    "dataset_inputs",
+    "decode_output",
+    "load_checkpoint",
+    "torch_device",
+]
 
 Path_ = str | PathLike[str]
 
@@ -101,40 +109,29 @@ def dataset_inputs(root: Path_, split: str) -> tuple[list[GenerationInput], list
     return items, problems
 
 
-def load_checkpoint(path: Path_) -> dict[str, Any]:
-    """A checkpoint loaded safely (``weights_only=True``, on the CPU).
+def torch_device(device: str | torch.device) -> torch.device:
+    """``device`` as a torch device that this machine has.
 
     Raises:
-        CheckpointError: If the file is missing, not a torch checkpoint, or holds objects other
-            than tensors and plain containers.
+        ConfigError: If it is no device name, or names a device that is not here.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise CheckpointError("checkpoint not found", path)
+    if isinstance(device, torch.device):
+        return device
     try:
-        checkpoint = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:  # torch raises many kinds on a foreign or unsafe file
-        raise CheckpointError(_load_failure(exc), path) from exc
-    if not isinstance(checkpoint, dict) or "state_dict" not in checkpoint:
-        raise CheckpointError("not a cospeech checkpoint: no 'state_dict'", path)
-    return checkpoint
-
-
-def _load_failure(exc: BaseException) -> str:
-    """One line saying why ``torch.load(weights_only=True)`` refused a file (torch's is a page)."""
-    lines = [" ".join(line.split()) for line in str(exc).splitlines() if line.strip()]
-    refused = next((ln for ln in lines if "GLOBAL" in ln or "global" in ln), None)
-    if refused is not None:
-        return (
-            f"refused: the file holds pickled objects other than tensors and plain data "
-            f"({refused[:200]}); cospeech loads checkpoints with weights_only=True and never runs "
-            "code from them"
-        )
-    if lines and lines[0].startswith("Weights only load failed"):  # garbage, not a pickle
-        detail = next((ln for ln in lines if "Unsupported" in ln), "unreadable pickle data")
-        return f"not a torch checkpoint (damaged or another format: {detail[:120]})"
-    first = lines[0] if lines else type(exc).__name__
-    return f"cannot load as a weights-only checkpoint (not a torch file, or damaged): {first[:200]}"
+        parsed = torch.device(device)
+    except (RuntimeError, TypeError, ValueError):
+        raise ConfigError(
+            f"device {device!r}: not a torch device name; expected cpu, cuda, cuda:N or mps"
+        ) from None
+    if parsed.type == "cuda":
+        count = torch.cuda.device_count() if torch.cuda.is_available() else 0
+        if (parsed.index or 0) >= count:
+            raise ConfigError(f"device {device!r}: this machine has {count} CUDA device(s)")
+    elif parsed.type == "mps" and not torch.backends.mps.is_available():
+        raise ConfigError(f"device {device!r}: MPS is not available on this machine")
+    elif parsed.type not in ("cpu", "cuda", "mps"):
+        raise ConfigError(f"device {device!r}: expected cpu, cuda, cuda:N or mps")
+    return parsed
 
 
 def decode_output(
@@ -190,7 +187,7 @@ class Generator:
         quantize: str | None = None,
     ) -> None:
         self.sample_rate = sample_rate
-        self.device = torch.device(device)
+        self.device = torch_device(device)
         if quantize is not None:
             if self.device.type != "cpu":
                 raise ValueError(f"quantize={quantize!r} runs on the CPU only, not {device}")
@@ -234,6 +231,8 @@ class Generator:
                 as a ``cospeech.parts`` entry point; see :mod:`cospeech.plugins`).
         """
         source = str(path)
+        if "device" in options:  # before the load, so that a typo is not blamed on the file
+            options["device"] = torch_device(options["device"])
         load_entry_points()  # installed packages' parts, which the checkpoint may name
         checkpoint = load_checkpoint(path)
         try:

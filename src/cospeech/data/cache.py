@@ -20,6 +20,7 @@ import json
 import os
 import traceback
 import warnings
+import zipfile
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -50,6 +51,7 @@ __all__ = [
     "check_cache_spec",
     "load_manifest",
     "preprocess",
+    "read_cached_clip",
     "warn_no_word_vectors",
 ]
 
@@ -235,11 +237,41 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
         tmp.write_text(json.dumps(data, indent=1), encoding="utf-8")
 
 
+def read_cached_clip(path: Path) -> dict[str, NDArray[Any]]:
+    """A cached clip's arrays, read without pickles: ``features`` and ``motion`` checked 2-d.
+
+    Raises:
+        InputFileError: If the file is damaged, holds pickled objects, or its arrays are not
+            what ``preprocess`` writes; it names the file and says to preprocess again.
+    """
+    again = "delete it and run `cospeech preprocess` again"
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {key: data[key] for key in data.files}
+    except ValueError as exc:
+        pickled = "allow_pickle" in str(exc)
+        what = "holds pickled objects; caches hold plain arrays only" if pickled else str(exc)
+        raise InputFileError(f"not a cospeech cache file ({what}); {again}", path) from exc
+    except (OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:  # cut short, damaged
+        raise InputFileError(f"not a readable cache file ({exc}); {again}", path) from exc
+    for key in ("features", "motion"):
+        value = arrays.get(key)
+        if key == "features" and value is None:
+            raise InputFileError(f"no 'features' array; {again}", path)
+        if value is not None and (value.ndim != 2 or value.dtype.kind != "f"):
+            raise InputFileError(
+                f"'{key}' is {value.dtype} of shape {value.shape}, expected a 2-d float array; "
+                f"{again}",
+                path,
+            )
+    return arrays
+
+
 def _cached_hash(path: Path) -> str | None:
     try:
         with np.load(path, allow_pickle=False) as data:
             return str(data["spec_hash"])
-    except (OSError, KeyError, ValueError):
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
         return None
 
 
@@ -364,21 +396,21 @@ def _write_manifest(
         path = cache / entry.split / f"{entry.name}.npz"
         if not path.is_file() or _cached_hash(path) != spec_hash:
             continue
-        with np.load(path, allow_pickle=False) as data:
-            frames = int(data["features"].shape[0])
-            clips.setdefault(entry.split, []).append(
-                {
-                    "name": entry.name,
-                    "frames": frames,
-                    "speaker": entry.speaker,
-                    "motion": "motion" in data,
-                }
-            )
-            if entry.split in train_splits:
-                train.append(data["features"])
-                if "channel_sum" in data:
-                    channel_sum = data["channel_sum"] + (0 if channel_sum is None else channel_sum)
-                    channel_count += int(data["channel_count"])
+        data = read_cached_clip(path)
+        frames = int(data["features"].shape[0])
+        clips.setdefault(entry.split, []).append(
+            {
+                "name": entry.name,
+                "frames": frames,
+                "speaker": entry.speaker,
+                "motion": "motion" in data,
+            }
+        )
+        if entry.split in train_splits:
+            train.append(data["features"])
+            if "channel_sum" in data:
+                channel_sum = data["channel_sum"] + (0 if channel_sum is None else channel_sum)
+                channel_count += int(data["channel_count"])
     stats = pipeline.fit_stats(train) if train else None
     representation = None
     if rep_state is not None:

@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.data.transcript import Word, read_transcript
-from cospeech.errors import AudioError
+from cospeech.errors import AudioError, TranscriptError
 from cospeech.motion import Motion, read_bvh
 
 __all__ = ["Clip", "audio_frame_count", "load_audio"]
@@ -56,6 +56,14 @@ def load_audio(
         raise AudioError(f"cannot read audio: {exc}", path) from exc
     if audio.size == 0:
         raise AudioError("the audio has no samples", path)
+    bad = ~np.isfinite(audio).all(axis=1)
+    if bad.any():
+        first = int(np.argmax(bad))
+        raise AudioError(
+            f"{int(bad.sum())} sample(s) are not finite numbers (NaN or infinity), the first "
+            f"at {first / rate:.3f} s (sample {first}); expected audio in [-1, 1]",
+            path,
+        )
     if audio.shape[1] > 1:
         warnings.warn(f"{path}: {audio.shape[1]} channels mixed down to mono", stacklevel=2)
     mono = audio.mean(axis=1, dtype=np.float32) if audio.shape[1] > 1 else audio[:, 0]
@@ -66,6 +74,28 @@ def load_audio(
         mono = librosa.resample(mono, orig_sr=rate, target_sr=sample_rate).astype(np.float32)
         rate = sample_rate
     return np.ascontiguousarray(mono), int(rate)
+
+
+#: Seconds a transcript may run past the end of its audio (timing slack of aligners).
+TRANSCRIPT_SLACK = 1.0
+
+
+def check_words_within(
+    words: list[Word], duration: float, tsv: str | PathLike[str], wav: str | PathLike[str]
+) -> None:
+    """Refuses a transcript with a word that starts after the recording ends (another clip's?).
+
+    Raises:
+        TranscriptError: Naming the word, its time and the audio's length.
+    """
+    for k, word in enumerate(words):
+        if word.start > duration + TRANSCRIPT_SLACK:
+            raise TranscriptError(
+                f"word {k + 1} ({word.text!r}) starts at {word.start:g} s, after the end of the "
+                f"audio {wav} ({duration:.2f} s); expected times within the audio (is it "
+                "another clip's transcript?)",
+                tsv,
+            )
 
 
 @dataclass(eq=False)
@@ -103,12 +133,18 @@ class Clip:
     ) -> Clip:
         """Loads a clip from its files (see :func:`load_audio` for the audio rules)."""
         audio, rate = load_audio(wav, sample_rate)
+        words = None if tsv is None else read_transcript(tsv)
+        motion = None if bvh is None else read_bvh(bvh)
+        if words:
+            # Against the longer recording: an audio/motion mismatch has its own message.
+            duration = max(len(audio) / rate, 0.0 if motion is None else motion.duration)
+            check_words_within(words, duration, tsv, wav)  # type: ignore[arg-type]
         return cls(
             audio=audio,
             sample_rate=rate,
-            words=None if tsv is None else read_transcript(tsv),
+            words=words,
             speaker=speaker,
-            motion=None if bvh is None else read_bvh(bvh),
+            motion=motion,
             name=Path(wav).stem,
         )
 

@@ -20,11 +20,13 @@ from cospeech.data.cache import (
     feature_stats,
     load_manifest,
     preprocess,
+    read_cached_clip,
     warn_no_word_vectors,
 )
 from cospeech.errors import ConfigError
 from cospeech.features.pipeline import FeaturePipeline
 from cospeech.motion.representations import MotionRepresentation
+from cospeech.options import check_range
 from cospeech.parts import part_spec
 from cospeech.seeding import KeyedCropSampler, base_seed, global_batch
 
@@ -178,6 +180,16 @@ class GestureDataModule(lightning.LightningDataModule):
         normalize: bool = True,
     ) -> None:
         super().__init__()
+        for name, value, low in (
+            ("batch_size", batch_size, 1),
+            ("crop_frames", crop_frames, 1),
+            ("eval_batch_size", eval_batch_size, 1),
+            ("num_workers", num_workers, 0),
+            ("crops_per_epoch", crops_per_epoch, 1),
+            ("preprocess_workers", preprocess_workers, 0),
+        ):
+            if value is not None:
+                check_range(f"data.{name}", value, low, 10**7, whole=True)
         features_spec: Any = features.spec() if isinstance(features, FeaturePipeline) else features
         representation_spec: Any = representation
         if isinstance(representation, MotionRepresentation):
@@ -259,11 +271,8 @@ class GestureDataModule(lightning.LightningDataModule):
         for split in {*self.train_splits, *self.val_splits, *self.test_splits}:
             loaded = []
             for entry in self.manifest["clips"].get(split, []):
-                with np.load(
-                    self.cache / split / f"{entry['name']}.npz", allow_pickle=False
-                ) as data:
-                    features = data["features"]
-                    motion = data.get("motion")
+                data = read_cached_clip(self.cache / split / f"{entry['name']}.npz")
+                features, motion = data["features"], data.get("motion")
                 if stats is not None:
                     features = stats.normalize(features)
                 loaded.append(CachedClip(entry["name"], split, features, motion, entry["speaker"]))

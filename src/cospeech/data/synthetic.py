@@ -29,6 +29,7 @@ from the speech:
 from __future__ import annotations
 
 import csv
+import io
 from collections.abc import Callable
 from dataclasses import dataclass
 from os import PathLike
@@ -287,8 +288,11 @@ def _loudness(
 def _write_wav(path: Path, audio: NDArray[np.float32], rate: int) -> None:
     import soundfile
 
+    # Encoded in memory and written by Python: libsndfile reports a full disk as "System error".
+    buffer = io.BytesIO()
+    soundfile.write(buffer, audio, rate, subtype="PCM_16", format="WAV")
     with atomic_path(path) as tmp:
-        soundfile.write(tmp, audio, rate, subtype="PCM_16")
+        tmp.write_bytes(buffer.getvalue())
 
 
 def write_synthetic_corpus(

@@ -79,6 +79,10 @@ def parse_transcript(text: str, path: str | PathLike[str] | None = None) -> list
     return words
 
 
+#: Times past this (about 11 days) are no recording's: a unit mix-up or a damaged file.
+MAX_SECONDS = 1e6
+
+
 def _time(field: str, name: str, path: str | PathLike[str] | None, line: int) -> float:
     try:
         value = float(field)
@@ -88,4 +92,11 @@ def _time(field: str, name: str, path: str | PathLike[str] | None, line: int) ->
         ) from None
     if not math.isfinite(value) or value < 0:
         raise TranscriptError(f"{name} time {field!r} must be a non-negative number", path, line)
+    if value > MAX_SECONDS:
+        raise TranscriptError(
+            f"{name} time {field!r} is past {MAX_SECONDS:g} s; expected seconds from the start "
+            "of the recording",
+            path,
+            line,
+        )
     return value

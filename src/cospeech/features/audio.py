@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.data.clip import Clip
-from cospeech.features.base import FEATURES, FeatureExtractor
+from cospeech.features.base import FEATURES, FeatureExtractor, check_size
 
 __all__ = ["LogMelExtractor", "MFCCExtractor", "preload_librosa"]
 
@@ -30,6 +30,15 @@ def preload_librosa() -> None:
     import librosa.util.utils  # noqa: F401
 
 
+def spectral_sizes(part: str, n_mels: int, n_fft: int) -> tuple[int, int]:
+    """Checked mel-band count and FFT size (a mel filter bank is ``n_mels x (n_fft/2 + 1)``).
+
+    Raises:
+        FeatureError: Naming the extractor and the argument.
+    """
+    return check_size(part, "n_mels", n_mels, 1, 1024), check_size(part, "n_fft", n_fft, 16, 2**16)
+
+
 def _hop(clip: Clip) -> int:
     # The seed's hop: int(sr / 30) samples, 1470 at 44.1 kHz.
     return int(1 / clip.fps * clip.sample_rate)
@@ -47,7 +56,7 @@ class LogMelExtractor(FeatureExtractor):
     group = "mel"
 
     def __init__(self, n_mels: int = 64, n_fft: int = 4096) -> None:
-        self.n_mels, self.n_fft = n_mels, n_fft
+        self.n_mels, self.n_fft = spectral_sizes("log_mel", n_mels, n_fft)
 
     @property
     def dim(self) -> int:  # noqa: D102
@@ -80,7 +89,8 @@ class MFCCExtractor(FeatureExtractor):
     group = "mfcc"
 
     def __init__(self, n_mfcc: int = 40, n_mels: int = 64, n_fft: int = 4096) -> None:
-        self.n_mfcc, self.n_mels, self.n_fft = n_mfcc, n_mels, n_fft
+        self.n_mels, self.n_fft = spectral_sizes("mfcc", n_mels, n_fft)
+        self.n_mfcc = check_size("mfcc", "n_mfcc", n_mfcc, 1, n_mels)
 
     @property
     def dim(self) -> int:  # noqa: D102

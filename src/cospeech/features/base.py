@@ -19,6 +19,19 @@ class FeatureError(CospeechError, ValueError):
     """A clip lacks what an extractor needs (a transcript, a speaker, enough audio)."""
 
 
+def check_size(part: str, name: str, value: int, low: int, high: int) -> int:
+    """``value`` when a whole number in ``[low, high]``; the bounds are what the maths can do.
+
+    Raises:
+        FeatureError: Naming the extractor and the argument.
+    """
+    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        raise FeatureError(
+            f"{part}: {name} must be a whole number from {low} to {high}, got {value!r}"
+        )
+    return value
+
+
 class FeatureExtractor(Part, ABC):
     """Turns a clip into a ``(clip.n_frames, dim)`` float32 matrix at the clip's frame rate.
 

@@ -22,7 +22,8 @@ import torch
 from numpy.typing import NDArray
 
 from cospeech.data.clip import Clip
-from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
+from cospeech.features.audio import spectral_sizes
+from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor, check_size
 
 __all__ = ["TorchLogMelExtractor", "TorchMFCCExtractor"]
 
@@ -47,7 +48,7 @@ class _TorchSpectral(FeatureExtractor):
     """Shared STFT -> mel power of a batch; subclasses finish the features."""
 
     def __init__(self, n_mels: int = 64, n_fft: int = 4096, device: str | None = None) -> None:
-        self.n_mels, self.n_fft = n_mels, n_fft
+        self.n_mels, self.n_fft = spectral_sizes(type(self).__name__, n_mels, n_fft)
         self.device = torch.device(device or ("cuda" if torch.cuda.is_available() else "cpu"))
 
     def mel_power(self, audio: torch.Tensor, sample_rate: int, fps: float) -> torch.Tensor:
@@ -134,7 +135,7 @@ class TorchMFCCExtractor(_TorchSpectral):
         self, n_mfcc: int = 40, n_mels: int = 64, n_fft: int = 4096, device: str | None = None
     ) -> None:
         super().__init__(n_mels, n_fft, device)
-        self.n_mfcc = n_mfcc
+        self.n_mfcc = check_size(type(self).__name__, "n_mfcc", n_mfcc, 1, n_mels)
 
     @property
     def dim(self) -> int:  # noqa: D102

@@ -96,11 +96,11 @@ class WordVectors:
         fresh = matrix_file.is_file() and matrix_file.stat().st_mtime >= path.stat().st_mtime
         if fresh and words_file.is_file():
             return cls(
-                words_file.read_text(encoding="utf-8").split("\n"),
-                np.load(matrix_file, mmap_mode="r", allow_pickle=False),
+                words_file.read_text(encoding="utf-8").split("\n"), _load_matrix(matrix_file)
             )
         from gensim.models import KeyedVectors
 
+        _check_header(path)  # gensim allocates what the header claims before reading a row
         try:
             kv = KeyedVectors.load_word2vec_format(str(path), binary=False, unicode_errors="ignore")
         except (ValueError, OSError, EOFError, UnicodeDecodeError, IndexError) as exc:
@@ -111,11 +111,58 @@ class WordVectors:
         words = list(kv.index_to_key)
         if cache:
             _write_atomically(words_file, matrix_file, words, kv.vectors)
-            return cls(words, np.load(matrix_file, mmap_mode="r", allow_pickle=False))
+            return cls(words, _load_matrix(matrix_file))
         return cls(words, kv.vectors)
 
     def __repr__(self) -> str:
         return f"WordVectors({len(self)} words x {self.dim})"
+
+
+def _check_header(path: Path) -> None:
+    """Refuses a ``<count> <dim>`` header that the file is too small to hold.
+
+    Raises:
+        InputFileError: Naming the header and what the file can hold.
+    """
+    with open(path, "rb") as f:
+        first = f.readline(200).decode("utf-8", errors="replace").split()
+    if len(first) != 2 or not all(t.isdigit() for t in first):
+        raise InputFileError(
+            f"line 1: expected the header '<count> <dim>' (two whole numbers), got "
+            f"{' '.join(first)[:80]!r}",
+            path,
+        )
+    rows, dim = int(first[0]), int(first[1])
+    if rows < 1 or not 1 <= dim <= 100_000:
+        raise InputFileError(
+            f"line 1: header '{rows} {dim}': expected 1+ words of 1 to 100000 values", path
+        )
+    # A row holds a word and `dim` numbers, each with a separator: at least 2 * dim + 2 bytes.
+    needed = rows * (2 * dim + 2)
+    size = path.stat().st_size
+    if needed > size:
+        raise InputFileError(
+            f"line 1: the header claims {rows} words of {dim} values (at least {needed} bytes), "
+            f"but the file has {size} bytes; the header is wrong or the file is cut short",
+            path,
+        )
+
+
+def _load_matrix(path: Path) -> NDArray[np.float32]:
+    """The converted copy, memory-mapped; a file that is no float matrix is an error."""
+    try:
+        matrix = np.load(path, mmap_mode="r", allow_pickle=False)
+    except (OSError, ValueError, EOFError) as exc:
+        raise InputFileError(
+            f"not a converted word-vector matrix ({exc}); delete it to convert again", path
+        ) from exc
+    if matrix.ndim != 2 or matrix.dtype.kind != "f":
+        raise InputFileError(
+            f"expected a 2-d float matrix, got {matrix.dtype} of shape {matrix.shape}; delete it "
+            "to convert again",
+            path,
+        )
+    return matrix  # type: ignore[no-any-return]
 
 
 def _write_atomically(

@@ -7,26 +7,37 @@ alias (``locality_constrained``) as well as any dotted path of a subclass. Neste
 with the recipe (``--model.network.attention.init_args.window 20``), and ``--print_config``
 prints every value a run uses. ``--config`` takes a packaged recipe's name as well as a YAML
 path.
+
+``--ckpt_path`` is read by :mod:`cospeech.checkpoint` (a local file, ``weights_only``, names
+checked) before Lightning sees it, and Lightning's own load is ``weights_only`` too: there is no
+``--weights_only`` option. The checkpoint's hyper-parameters rebuild the model it restores; an
+option given on the command line that they would replace is an error naming both values, and a
+recipe value they replace is a warning.
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 import warnings
-from collections.abc import Sequence
-from pathlib import Path
+from collections.abc import Mapping, Sequence
 from typing import Any
 
+from jsonargparse import Namespace
+from lightning.fabric.utilities.exceptions import MisconfigurationException
 from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.cli import LightningCLI
 
-from cospeech.config import resolve_recipe
+from cospeech.checkpoint import load_checkpoint, local_path
+from cospeech.config import load_config, resolve_recipe
 from cospeech.data.datamodule import GestureDataModule
+from cospeech.errors import CheckpointError, ConfigError, UsageError
 from cospeech.features.audio import preload_librosa
-from cospeech.lit.aliases import install_aliases
+from cospeech.lit.aliases import argument_error_message, install_aliases
 from cospeech.lit.callbacks import LastCheckpoint
 from cospeech.lit.module import GestureModule
 from cospeech.parts import unregistered
+from cospeech.registry import registries
 
 __all__ = ["SUBCOMMANDS", "GestureCLI", "fit_summary", "resolve_config_args", "run_lightning_cli"]
 
@@ -37,9 +48,11 @@ def resolve_config_args(args: Sequence[str]) -> list[str]:
     """Replaces ``--config NAME`` (or ``--config=NAME``) of a packaged recipe by its path."""
 
     def resolved(value: str) -> str:
-        if Path(value).is_file() or "\n" in value or ":" in value:
-            return value  # a file, or inline YAML
-        return str(resolve_recipe(value))
+        if "\n" in value or ":" in value:
+            return value  # inline YAML
+        path = resolve_recipe(value)  # a packaged recipe's name, or a file
+        load_config(path)  # its YAML errors name the file (jsonargparse's name a string)
+        return str(path)
 
     out: list[str] = []
     it = iter(args)
@@ -53,8 +66,79 @@ def resolve_config_args(args: Sequence[str]) -> list[str]:
     return out
 
 
+# ckpt_path values Lightning resolves among the run's own checkpoints (local files).
+_LIGHTNING_CKPT_NAMES = ("last", "best")
+
+
 class GestureCLI(LightningCLI):
     """The LightningCLI of cospeech: typed parts, recipes by name, the recipe in the ckpt."""
+
+    @staticmethod
+    def subcommands() -> dict[str, set[str]]:
+        """Lightning's subcommands, without ``--weights_only``: every load is weights-only."""
+        return {name: {*skip, "weights_only"} for name, skip in LightningCLI.subcommands().items()}
+
+    def parse_arguments(self, parser: Any, args: Any) -> None:
+        """Parses as Lightning does, keeping the command line for :meth:`_parse_ckpt_path`."""
+        self._argv = [a for a in args if isinstance(a, str)] if isinstance(args, list) else []
+        super().parse_arguments(parser, args)
+
+    def instantiate_classes(self) -> None:
+        """Builds model, data and trainer; a value a class refuses is a usage error (exit 2)."""
+        try:
+            super().instantiate_classes()
+        except MisconfigurationException as exc:  # the trainer's: accelerator, devices, ...
+            raise UsageError(f"trainer: {exc}") from exc
+        except UsageError:
+            raise
+        except ConfigError as exc:  # a class's own check of a recipe value (data.batch_size)
+            raise UsageError(str(exc)) from exc
+
+    def _prepare_subcommand_kwargs(self, subcommand: str) -> dict[str, Any]:
+        kwargs = super()._prepare_subcommand_kwargs(subcommand)
+        kwargs["weights_only"] = True
+        return kwargs
+
+    def _parse_ckpt_path(self) -> None:
+        """Checks ``--ckpt_path`` and merges its hyper-parameters, safely (replaces Lightning's).
+
+        Lightning's version imports whatever class its hyper-parameters name and lets them
+        replace explicit options silently.
+        """
+        subcommand = self.config.get("subcommand")
+        if not subcommand:
+            return
+        config = self.config[subcommand]
+        value = config.get("ckpt_path")
+        if value is None or value in _LIGHTNING_CKPT_NAMES:
+            return
+        path = local_path(value, "--ckpt_path")
+        checkpoint = load_checkpoint(path)  # names checked here, before jsonargparse sees them
+        config["ckpt_path"] = str(path.resolve())  # Lightning reads "http..." names as URLs
+        hparams = dict(checkpoint.get("hyper_parameters") or {})
+        hparams.pop("_instantiator", None)
+        if not hparams:
+            return
+        replaced = _replaced(config.get("model"), hparams, _model_options(self._argv))
+        for key, (ours, theirs, explicit) in replaced.items():
+            if explicit:
+                raise UsageError(
+                    f"--model.{key} {_show(ours)}: the checkpoint {path} has model.{key} "
+                    f"{_show(theirs)}, and its hyper-parameters rebuild the model it restores; "
+                    "drop the option, or train a new model without --ckpt_path"
+                )
+            print(
+                f"cospeech {subcommand}: warning: model.{key}: the checkpoint's {_show(theirs)} "
+                f"replaces the config's {_show(ours)} ({path})",
+                file=sys.stderr,
+            )
+        try:
+            self.config = self.parser.parse_object({subcommand: {"model": hparams}}, self.config)
+        except argparse.ArgumentError as exc:
+            raise CheckpointError(
+                f"hyper_parameters do not fit this version's model: {argument_error_message(exc)}",
+                path,
+            ) from exc
 
     def before_fit(self) -> None:
         """Keeps the merged config in checkpoints; makes sure ``last.ckpt`` is the last step."""
@@ -77,6 +161,65 @@ class GestureCLI(LightningCLI):
         """Says what the run produced: checkpoint, step, logs, metrics."""
         if self.trainer.global_rank == 0:
             print(fit_summary(self.trainer), file=sys.stderr)
+
+
+def _model_options(argv: Sequence[str]) -> list[str]:
+    """The model keys a command line sets: ``--model.network.init_args.x 1`` -> ``network.x``."""
+    keys = []
+    for arg in argv:
+        if arg.startswith("--model.") and not arg.endswith(".help"):
+            keys.append(_key(arg[len("--model.") :].split("=", 1)[0]))
+    return keys
+
+
+def _key(dotted: str) -> str:
+    return ".".join(part for part in dotted.split(".") if part != "init_args")
+
+
+def _flat(value: Any, prefix: str = "") -> dict[str, Any]:
+    """Nested specs as ``{"network.attention.window": 30, ...}``; class paths as dotted paths."""
+    if isinstance(value, Namespace):
+        value = value.as_dict()
+    if isinstance(value, Mapping):
+        out: dict[str, Any] = {}
+        for name, item in value.items():
+            out.update(_flat(item, prefix if name == "init_args" else _join(prefix, str(name))))
+        return out
+    if isinstance(value, list | tuple):
+        return {prefix: [_flat(v) if isinstance(v, Mapping | Namespace) else v for v in value]}
+    if prefix.endswith("class_path") and isinstance(value, str):
+        value = _class_name(value)
+    return {prefix: value}
+
+
+def _class_name(name: str) -> str:
+    """The defining module's path of an alias or an imported class (re-exports differ)."""
+    cls = next((r.get(name) for r in registries() if name in r), None)
+    if cls is None:  # a dotted path: already imported (by jsonargparse), or left as it is
+        module, _, attr = name.rpartition(".")
+        cls = getattr(sys.modules.get(module), attr, None)
+    return f"{cls.__module__}.{cls.__qualname__}" if isinstance(cls, type) else name
+
+
+def _join(prefix: str, name: str) -> str:
+    return f"{prefix}.{name}" if prefix else name
+
+
+def _replaced(
+    config: Any, hparams: Mapping[str, Any], explicit: Sequence[str]
+) -> dict[str, tuple[Any, Any, bool]]:
+    """Model values the checkpoint would change: key -> (ours, theirs, given explicitly)."""
+    ours, theirs = _flat(config), _flat(hparams)
+    changed = {}
+    for key, value in theirs.items():
+        if key in ours and ours[key] != value:
+            named = any(key == k or key.startswith(k + ".") for k in explicit)
+            changed[key] = (ours[key], value, named)
+    return changed
+
+
+def _show(value: Any) -> str:
+    return repr(value) if isinstance(value, str) else str(value)
 
 
 def fit_summary(trainer: Any) -> str:
@@ -103,6 +246,12 @@ def fit_summary(trainer: Any) -> str:
 
 def run_lightning_cli(args: Sequence[str], **kwargs: Any) -> GestureCLI:
     """Runs one subcommand (``["fit", "--config", "tiny", ...]``) and returns the CLI object."""
+    try:
+        args = resolve_config_args(args)
+    except UsageError:
+        raise
+    except ConfigError as exc:  # a recipe name or file given on the line
+        raise UsageError(str(exc)) from exc
     preload_librosa()  # before DDP or preprocessing start other processes
     install_aliases()
     with warnings.catch_warnings():
@@ -117,6 +266,6 @@ def run_lightning_cli(args: Sequence[str], **kwargs: Any) -> GestureCLI:
             # The module builds its own Adam from model.lr and model.weight_decay (the paper's);
             # Lightning's --optimizer options would print as null and could not replace it.
             auto_configure_optimizers=False,
-            args=resolve_config_args(args),
+            args=list(args),
             **kwargs,
         )

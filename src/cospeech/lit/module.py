@@ -15,6 +15,7 @@ from cospeech.data.datamodule import GestureBatch
 from cospeech.errors import ConfigError, TrainingError
 from cospeech.losses import LossTerm, WeightedSum, preset_loss
 from cospeech.models import GestureOutput, Tacotron2Gesture, build_network
+from cospeech.options import check_range
 from cospeech.parts import part_spec
 from cospeech.seeding import base_seed, global_batch, keyed_seed
 
@@ -70,6 +71,10 @@ class GestureModule(lightning.LightningModule):
         smoothing: tuple[int, int] | None = (9, 3),
     ) -> None:
         super().__init__()
+        check_range("model.lr", lr, 0, 10, low_open=True)
+        check_range("model.weight_decay", weight_decay, 0, 10)
+        check_range("model.teacher_forcing", teacher_forcing, 0, 1)
+        check_range("model.root_channels", root_channels, 0, 1000, whole=True)
         if nonfinite not in ("raise", "skip"):
             raise ConfigError(f"model.nonfinite: expected 'raise' or 'skip', got {nonfinite!r}")
         if smoothing is not None:

@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from torch import nn
 
 from cospeech.atomic import atomic_path
+from cospeech.checkpoint import load_torch_file
 from cospeech.errors import CheckpointError
 
 __all__ = [
@@ -212,12 +213,7 @@ class FGDModel:
         Raises:
             CheckpointError: The file is missing, not loadable safely, or not an FGD model.
         """
-        try:
-            payload: Any = torch.load(path, map_location="cpu", weights_only=True)
-        except FileNotFoundError:
-            raise CheckpointError("FGD model file not found", path) from None
-        except Exception as exc:  # torch raises many types for corrupt or unsafe files
-            raise CheckpointError(f"cannot read as an FGD model ({exc})", path) from None
+        payload: Any = load_torch_file(path, "FGD model")
         if not isinstance(payload, dict) or payload.get("format") != _FORMAT:
             raise CheckpointError(
                 f"not an FGD model (expected a file of `cospeech evaluate train-fgd`, "

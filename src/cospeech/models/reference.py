@@ -10,12 +10,11 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping
 from os import PathLike
-from pathlib import Path
 from typing import Any
 
-import torch
 from torch import Tensor
 
+from cospeech.checkpoint import load_torch_file
 from cospeech.errors import CheckpointError
 from cospeech.models.tacotron2_gesture import Tacotron2Gesture
 from cospeech.nn.attention import LocalityConstrainedAttention
@@ -147,13 +146,7 @@ def from_reference_checkpoint(
         ReferenceCheckpointError: Listing missing, unexpected and differently shaped keys.
     """
     if isinstance(checkpoint, (str, PathLike)):
-        path = Path(checkpoint)
-        try:
-            checkpoint = torch.load(path, map_location="cpu", weights_only=True)
-        except Exception as exc:  # torch raises many kinds on a foreign or unsafe file
-            raise ReferenceCheckpointError(
-                f"cannot load as a weights-only checkpoint: {exc}", path
-            ) from exc
+        checkpoint = load_torch_file(checkpoint)
     if not isinstance(checkpoint, Mapping):
         raise ReferenceCheckpointError("expected a state dict or a mapping with 'state_dict'")
     state = checkpoint.get("state_dict", checkpoint)
