@@ -161,11 +161,12 @@ def test_checkpoint_names_are_checked_before_anything_is_imported(
     out = _cospeech("validate", "--config", "tiny", "--ckpt_path", str(ckpt), cwd=tmp_path)
     assert out.returncode == 1
     line = _one_line(out.stderr, "cospeech validate")
-    assert f"hyper_parameters.{field}" in line and "is not a registered part" in line
+    assert f"hyper_parameters.{field}" in line and "is not registered" in line
     assert "nothing was imported" in line
     assert "Beautiful is better than ugly" not in out.stdout + out.stderr
-    with pytest.raises(CheckpointError, match="not a registered part"):
+    with pytest.raises(CheckpointError):
         Generator.from_checkpoint(ckpt)
+    assert "this" not in sys.modules
 
 
 @pytest.mark.parametrize(

@@ -9,8 +9,10 @@ Lightning sees it, and makes Lightning's own load ``weights_only`` too).
   file Lightning fetches again a moment later, and commands never touch the network.
 - ``torch.load(weights_only=True)``: a pickled object (``os.system``, ``subprocess.Popen``)
   is refused by torch's unpickler before it can run; the refusal is one line here.
-- :func:`check_names`: a checkpoint's hyper-parameters may name only registered parts, checked
-  on the plain data before jsonargparse or a registry imports anything.
+- :func:`check_names`: the hyper-parameters LightningCLI merges into its config may name only
+  registered parts, checked on the plain data before jsonargparse imports anything. (What
+  ``Generator`` rebuilds is built under :func:`~cospeech.registry.registered_only`, whose
+  registries refuse the same names with the kind of part and its registered aliases.)
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from typing import Any
 import torch
 
 from cospeech.errors import CheckpointError, UsageError
-from cospeech.registry import registries
+from cospeech.registry import UNREGISTERED_HINT, registries
 
 __all__ = ["check_names", "load_checkpoint", "load_torch_file", "local_path"]
 
@@ -61,7 +63,7 @@ def load_torch_file(path: str | PathLike[str], what: str = "checkpoint") -> Any:
     """
     path = local_path(path, what)
     if not path.is_file():
-        raise CheckpointError(f"{what} not found" if not path.exists() else "not a file", path)
+        raise CheckpointError("file not found" if not path.exists() else "not a file", path)
     if path.stat().st_size == 0:
         raise CheckpointError(f"empty file, not a {what}", path)
     try:
@@ -79,15 +81,11 @@ def load_checkpoint(path: str | PathLike[str]) -> dict[str, Any]:
 
     Raises:
         UsageError: If ``path`` is a URL.
-        CheckpointError: As :func:`load_torch_file`, or if it is no Lightning checkpoint, or its
-            hyper-parameters name parts that are not registered (:func:`check_names`).
+        CheckpointError: As :func:`load_torch_file`, or if it is no Lightning checkpoint.
     """
     checkpoint = load_torch_file(path)
     if not isinstance(checkpoint, dict) or "state_dict" not in checkpoint:
         raise CheckpointError("not a cospeech checkpoint: no 'state_dict'", path)
-    # The model's hyper-parameters are what LightningCLI parses (and could import from); the
-    # rest is read by cospeech's own code, which builds registered parts only.
-    check_names(checkpoint.get("hyper_parameters"), path, "hyper_parameters")
     return checkpoint
 
 
@@ -115,9 +113,9 @@ def check_names(value: Any, path: str | PathLike[str], field: str) -> None:
         and not _registered(value)
     ):
         raise CheckpointError(
-            f"{field}: {value!r} is not a registered part, and names in a checkpoint "
-            "build registered parts only: nothing was imported for it (a part of your "
-            "own: install the package that registers it, or pass --import MODULE)",
+            f"{field}: {value!r} is not registered, and names in a checkpoint build "
+            f"registered parts only, so nothing was imported for it (a part of your own: "
+            f"{UNREGISTERED_HINT})",
             path,
         )
 

@@ -215,6 +215,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         max_speed=args.max_speed,
     )
     print(report.table())
+    out.mkdir(parents=True, exist_ok=True)
     report.write_json(out / "metrics.json")
     report.write_csv(out / "metrics.csv")
     written = [out / "metrics.json", out / "metrics.csv"]

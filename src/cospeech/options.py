@@ -106,7 +106,9 @@ def output_file(path: str | PathLike[str], option: str) -> Path:
 
 
 def output_folder(path: str | PathLike[str], option: str) -> Path:
-    """``path``, created if needed, when files can be written in it.
+    """``path`` when files can be written in it, or it can be made (it is not made here).
+
+    A command that fails then leaves no empty folder behind.
 
     Raises:
         OutputError: Naming the option, the path and what is wrong.
@@ -114,12 +116,10 @@ def output_folder(path: str | PathLike[str], option: str) -> Path:
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise OutputError(f"{option} {path}: is a file; expected a folder")
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        message = f"{option} {path}: cannot create the folder: {exc.strerror or exc}"
-        raise OutputError(message) from exc
-    _probe(path, option)
+    existing = next(p for p in (path, *path.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        raise OutputError(f"{option} {path}: {existing} is a file, so the folder cannot be made")
+    _probe(existing, option)
     return path
 
 

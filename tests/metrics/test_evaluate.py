@@ -91,7 +91,7 @@ def test_bad_inputs_name_the_file_and_what_was_expected(folders, tmp_path, capsy
     torch.save({"state_dict": {}}, tmp_path / "other.pt")
     with pytest.raises(CheckpointError, match=r"other\.pt: not an FGD model"):
         FGDModel.load(tmp_path / "other.pt")
-    with pytest.raises(CheckpointError, match=r"missing\.pt: FGD model file not found"):
+    with pytest.raises(CheckpointError, match=r"missing\.pt: file not found"):
         FGDModel.load(tmp_path / "missing.pt")
     # Audio folder without any of the clips' speech.
     (tmp_path / "wav").mkdir()

@@ -28,7 +28,7 @@ from lightning.fabric.utilities.exceptions import MisconfigurationException
 from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.cli import LightningCLI
 
-from cospeech.checkpoint import load_checkpoint, local_path
+from cospeech.checkpoint import check_names, load_checkpoint, local_path
 from cospeech.config import load_config, resolve_recipe
 from cospeech.data.datamodule import GestureDataModule
 from cospeech.errors import CheckpointError, ConfigError, UsageError
@@ -113,9 +113,13 @@ class GestureCLI(LightningCLI):
         if value is None or value in _LIGHTNING_CKPT_NAMES:
             return
         path = local_path(value, "--ckpt_path")
-        checkpoint = load_checkpoint(path)  # names checked here, before jsonargparse sees them
+        checkpoint = load_checkpoint(path)
         config["ckpt_path"] = str(path.resolve())  # Lightning reads "http..." names as URLs
-        hparams = dict(checkpoint.get("hyper_parameters") or {})
+        hparams = checkpoint.get("hyper_parameters") or {}
+        if not isinstance(hparams, dict):
+            raise CheckpointError("hyper_parameters: expected a mapping", path)
+        check_names(hparams, path, "hyper_parameters")  # before jsonargparse imports any
+        hparams = dict(hparams)
         hparams.pop("_instantiator", None)
         if not hparams:
             return
