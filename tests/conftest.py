@@ -26,13 +26,31 @@ def cache(corpus, tmp_path_factory) -> Path:
     return out
 
 
-@pytest.fixture(scope="session")
-def tiny_checkpoint(cache, tmp_path_factory) -> Path:
-    """The tiny recipe trained as `cospeech demo` trains it (600 steps, seed 0)."""
+def train_tiny(cache: Path, root: Path, steps: int) -> Path:
+    """Trains the tiny recipe for ``steps`` steps (seed 0); returns its last checkpoint."""
     from cospeech.lit.cli import run_lightning_cli
 
-    root = tmp_path_factory.mktemp("tiny")
-    args = ["fit", "--config", "tiny", "--data.cache", str(cache), "--trainer.max_steps", "600"]
+    args = [
+        "fit",
+        "--config",
+        "tiny",
+        "--data.cache",
+        str(cache),
+        "--trainer.max_steps",
+        str(steps),
+    ]
     args += ["--trainer.default_root_dir", str(root), "--trainer.enable_progress_bar", "false"]
     cli = run_lightning_cli(args)
     return Path(cli.trainer.checkpoint_callback.last_model_path)
+
+
+@pytest.fixture(scope="session")
+def tiny_checkpoint(cache, tmp_path_factory) -> Path:
+    """The tiny recipe trained as `cospeech demo` trains it (600 steps, seed 0)."""
+    return train_tiny(cache, tmp_path_factory.mktemp("tiny"), 600)
+
+
+@pytest.fixture(scope="session")
+def small_checkpoint(cache, tmp_path_factory) -> Path:
+    """The tiny recipe after 2 steps: a real checkpoint, cheap to make."""
+    return train_tiny(cache, tmp_path_factory.mktemp("small"), 2)

@@ -70,18 +70,6 @@ def _one_line(stderr: str, start: str = "cospeech") -> str:
     return line
 
 
-@pytest.fixture(scope="module")
-def small_checkpoint(cache, tmp_path_factory) -> Path:
-    """The tiny recipe after 2 steps: a real checkpoint, cheap to make."""
-    from cospeech.lit.cli import run_lightning_cli
-
-    root = tmp_path_factory.mktemp("small")
-    args = ["fit", "--config", "tiny", "--data.cache", str(cache), "--trainer.max_steps", "2"]
-    args += ["--trainer.default_root_dir", str(root), "--trainer.enable_progress_bar", "false"]
-    cli_ = run_lightning_cli(args)
-    return Path(cli_.trainer.checkpoint_callback.last_model_path)
-
-
 # --- checkpoints from untrusted places --------------------------------------------------------
 
 

@@ -45,10 +45,14 @@ def _inside(value: float, low: float, high: float, low_open: bool) -> bool:
 
 
 def _span(low: float, high: float, low_open: bool, whole: bool) -> str:
-    kind = "a whole number" if whole else "a number"
+    kind, lo, hi = (
+        ("a whole number", str(int(low)), str(int(high)))
+        if whole
+        else ("a number", f"{low:g}", f"{high:g}")
+    )
     if low_open:
-        return f"{kind} above {low:g} and at most {high:g}"
-    return f"{kind} from {low:g} to {high:g}"
+        return f"{kind} above {lo} and at most {hi}"
+    return f"{kind} from {lo} to {hi}"
 
 
 def count(low: int = 1, high: int = 10**6) -> Callable[[str], int]:
