@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -551,6 +552,15 @@ def _lightning(argv: list[str]) -> int:
     return 0
 
 
+# What str.splitlines() breaks at, and other control characters: shown escaped, so that an
+# error quoting a user's value ("\r", a newline in a file name) stays one line.
+_CONTROL = re.compile("[\x00-\x1f\x7f\x85\u2028\u2029]")
+
+
+def _one_line(text: object) -> str:
+    return _CONTROL.sub(lambda m: repr(m.group())[1:-1], str(text))
+
+
 def _reporting(command: Callable[[], int], debug: bool, prog: str) -> int:
     """The one boundary: what a user can cause ends in one line and an exit status.
 
@@ -569,18 +579,18 @@ def _reporting(command: Callable[[], int], debug: bool, prog: str) -> int:
     except UsageError as exc:
         if debug:
             raise
-        print(f"{exc.prog or prog}: error: {exc}", file=sys.stderr)
+        print(f"{exc.prog or prog}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except CospeechError as exc:
         if debug:
             raise
-        print(f"{prog}: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
         return 1
     except OSError as exc:  # a system error outside cospeech's own checks: say where
         if debug:
             raise
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"{prog}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(f"{prog}: error: {_one_line(f'{where}{exc.strerror or exc}')}", file=sys.stderr)
         return 1
     except MemoryError:
         if debug:
