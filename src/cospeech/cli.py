@@ -19,6 +19,8 @@ if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
 
 #: ``--joints`` of evaluate and train-fgd (cospeech.metrics.positions.JOINT_SETS, and all).
 JOINTS = ("all", "full", "upper")
+#: ``--protocol`` of evaluate and train-fgd (cospeech.metrics.positions.PROTOCOLS).
+PROTOCOLS = ("default", "genea2022")
 # Speed histograms larger than this are a typo in --bin-width or --max-speed.
 _MAX_BINS = 10**6
 
@@ -167,6 +169,10 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         device = torch_device(args.device)
     except ConfigError as exc:
         raise UsageError(f"--{exc}") from exc
+    for option in ("speaker", "interlocutor_speaker"):  # metadata ids (from 1) to indices
+        given = getattr(args, f"{option}_id")
+        if given is not None:
+            setattr(args, option, given - 1)
     items, folder = _generation_inputs(args)
     out = Path(args.out)
     folder = folder or out.is_dir()
@@ -184,26 +190,75 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         **({"smoothing": None} if args.no_smoothing else {}),  # else the checkpoint's
         quantize=args.quantize,
     )
+    _check_speakers(args, generator.n_speakers)
+    who = _speaker_note(args)
     if folder:
         written = generator.generate_to_folder(items, out, progress=not args.quiet)
         skipped = len(items) - len(written)
         note = f" ({skipped} already there, skipped)" if skipped else ""
-        print(f"wrote {len(written)} BVH file(s) to {args.out}{note}")
+        print(f"wrote {len(written)} BVH file(s) to {args.out}{note}; {who}")
         return 0
     motion = generator.generate_many(items)[0]
     motion.to_bvh(out)
-    print(f"wrote {out}: {motion.n_frames} frames ({motion.duration:.2f} s)")
+    print(f"wrote {out}: {motion.n_frames} frames ({motion.duration:.2f} s); {who}")
     return 0
+
+
+def _check_speakers(args: argparse.Namespace, n_speakers: int | None) -> None:
+    """An index or id the checkpoint does not know is a usage error naming both conventions."""
+    for option in ("speaker", "interlocutor_speaker"):
+        index = getattr(args, option)
+        if index is None or n_speakers is None or index < n_speakers:
+            continue
+        given = getattr(args, f"{option}_id")
+        flag = "--" + option.replace("_", "-")
+        shown = f"{flag}-id {given}" if given is not None else f"{flag} {index}"
+        raise UsageError(
+            f"{shown}: the checkpoint knows {n_speakers} speakers: indices 0..{n_speakers - 1} "
+            f"with {flag}, or metadata ids 1..{n_speakers} with {flag}-id"
+        )
+
+
+def _speaker_note(args: argparse.Namespace) -> str:
+    """Which speaker the output is of, in both conventions."""
+    if args.data is not None:
+        return "speakers from the dataset's metadata"
+    if args.speaker is None:
+        return "no speaker given (speaker features zero)"
+    return f"speaker index {args.speaker} (metadata id {args.speaker + 1})"
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from cospeech.metrics import evaluate_folders
 
-    if args.max_speed / args.bin_width > _MAX_BINS:
-        raise UsageError(
-            f"--max-speed {args.max_speed:g} / --bin-width {args.bin_width:g} makes "
-            f"{args.max_speed / args.bin_width:.3g} speed bins; expected at most {_MAX_BINS}"
+    given = [
+        o
+        for o, v in (
+            ("--joints", args.joints),
+            ("--bin-width", args.bin_width),
+            ("--max-speed", args.max_speed),
         )
+        if v is not None
+    ]
+    if args.protocol != "default" and given:
+        what = (
+            "its joints (the 58 of GENEA's bvh2npy.py)"
+            if "--joints" in given
+            else ("its histograms (calc_histogram.py's 0.05-wide bins up to 49)")
+        )
+        raise UsageError(
+            f"{given[0]}: the {args.protocol} protocol fixes {what}; drop {', '.join(given)}"
+        )
+    options = {}
+    if args.protocol == "default":
+        bin_width = 2.5 if args.bin_width is None else args.bin_width
+        max_speed = 250.0 if args.max_speed is None else args.max_speed
+        if max_speed / bin_width > _MAX_BINS:
+            raise UsageError(
+                f"--max-speed {max_speed:g} / --bin-width {bin_width:g} makes "
+                f"{max_speed / bin_width:.3g} speed bins; expected at most {_MAX_BINS}"
+            )
+        options = {"bin_width": bin_width, "max_speed": max_speed}
     out = output_folder(args.out, "--out")
     report = evaluate_folders(
         args.generated,
@@ -212,8 +267,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         fgd=args.fgd or (),
         joints=args.joints,
         progress=not args.quiet,
-        bin_width=args.bin_width,
-        max_speed=args.max_speed,
+        protocol=args.protocol,
+        **options,
     )
     print(report.table())
     out.mkdir(parents=True, exist_ok=True)
@@ -359,11 +414,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint", required=True, help="the .ckpt file")
     p.add_argument("--wav", help="speech audio file, or a folder of .wav files")
     p.add_argument("--tsv", help="its transcript (file, or folder of .tsv with the same stems)")
-    p.add_argument("--speaker", type=count(0), help="zero-based speaker index (default: none)")
+    who = p.add_mutually_exclusive_group()
+    who.add_argument(
+        "--speaker", type=count(0), help="zero-based speaker index (default: none); or:"
+    )
+    who.add_argument(
+        "--speaker-id",
+        type=count(1),
+        help="the speaker id as GENEA metadata writes it, from 1 (index = id - 1)",
+    )
     p.add_argument("--interlocutor-wav", help="the interlocutor's audio (file or folder)")
     p.add_argument("--interlocutor-tsv", help="the interlocutor's transcript (file or folder)")
     p.add_argument("--interlocutor-bvh", help="the interlocutor's motion (file or folder)")
-    p.add_argument("--interlocutor-speaker", type=count(0), help="its zero-based speaker index")
+    who = p.add_mutually_exclusive_group()
+    who.add_argument("--interlocutor-speaker", type=count(0), help="its zero-based speaker index")
+    who.add_argument("--interlocutor-speaker-id", type=count(1), help="its metadata id, from 1")
     p.add_argument("--data", help="a GENEA 2022- or 2023-layout dataset root instead of --wav")
     p.add_argument("--split", default="tst", help="its split (default: %(default)s)")
     p.add_argument("-o", "--out", required=True, help="output .bvh file, or folder")
@@ -400,14 +465,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--natural", required=True, help="folder of natural BVH")
     p.add_argument("--audio", help="folder of the speech (<stem>.wav), for beat consistency")
     p.add_argument("--fgd", nargs="+", action="extend", help="FGD model file(s)")
-    p.add_argument("--joints", default="all", choices=JOINTS, help="joint set (default: all)")
+    p.add_argument(
+        "--protocol",
+        default="default",
+        choices=PROTOCOLS,
+        help="default: physically correct positions at the files' own rate, any skeleton; "
+        "genea2022: GENEA 2022's official scripts (30 fps, their 58 joints and bone convention, "
+        "velocity and acceleration histograms, CCA), to compare with GENEA 2022 tables",
+    )
+    p.add_argument("--joints", choices=JOINTS, help="joint set (default: all; default protocol)")
     p.add_argument("--out", default="evaluation", help="output folder (default: %(default)s)")
     p.add_argument("--plots", action="store_true", help="also speed-histogram, per-joint PNGs")
     p.add_argument(
-        "--bin-width", type=real(0, 1e6, low_open=True), default=2.5, help="speed bin, units/s"
+        "--bin-width",
+        type=real(0, 1e6, low_open=True),
+        help="speed bin, units/s (default 2.5; default protocol)",
     )
     p.add_argument(
-        "--max-speed", type=real(0, 1e7, low_open=True), default=250.0, help="last edge, units/s"
+        "--max-speed",
+        type=real(0, 1e7, low_open=True),
+        help="last edge, units/s (default 250; default protocol)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_evaluate)

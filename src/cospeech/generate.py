@@ -311,6 +311,16 @@ class Generator:
         bvh = item.bvh if motion else None
         return Clip.from_files(item.wav, item.tsv, item.speaker, bvh, self.sample_rate)
 
+    @property
+    def n_speakers(self) -> int | None:
+        """Speakers the checkpoint knows (indices ``0 .. n - 1``), None without speaker input."""
+        from cospeech.features.speaker import SpeakerExtractor
+
+        for e in self.pipeline.extractors:
+            if isinstance(e, SpeakerExtractor):
+                return e.n_speakers
+        return None
+
     def features(self, clip: Clip) -> NDArray[np.float32]:
         """``(frames, D)`` normalised input features of a clip."""
         if clip.speaker is None:

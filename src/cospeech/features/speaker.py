@@ -45,7 +45,9 @@ class SpeakerExtractor(FeatureExtractor):
             return out
         if not 0 <= clip.speaker < self.n_speakers:
             raise FeatureError(
-                f"clip {clip.name!r}: speaker index {clip.speaker} outside 0..{self.n_speakers - 1}"
+                f"clip {clip.name!r}: speaker index {clip.speaker} outside "
+                f"0..{self.n_speakers - 1} (indices are zero-based: GENEA metadata's speaker id "
+                f"minus 1, ids 1..{self.n_speakers})"
             )
         out[:, clip.speaker] = 1.0
         return out

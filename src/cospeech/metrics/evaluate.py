@@ -21,13 +21,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.atomic import atomic_path
-from cospeech.errors import InputFileError
+from cospeech.errors import ConfigError, InputFileError
 from cospeech.metrics.beats import audio_onsets, beat_consistency, motion_beats
 from cospeech.metrics.diversity import average_pairwise_distance, joint_mae, l1_diversity
 from cospeech.metrics.fgd import FGDModel
+from cospeech.metrics.genea2022 import (
+    FPS,
+    GENEA2022_EVALUATION_JOINTS,
+    HISTOGRAM_WIDTH,
+    cca_scores,
+    pooled_histogram,
+    script_hellinger,
+)
 from cospeech.metrics.histogram import hellinger_distance, speed_histograms
 from cospeech.metrics.kinematic import average_acceleration, average_jerk, mean_std
-from cospeech.metrics.positions import PositionSequence, load_folder
+from cospeech.metrics.positions import PositionSequence, check_protocol, load_folder
 
 __all__ = ["EvaluationReport", "Stat", "evaluate", "evaluate_folders"]
 
@@ -152,9 +160,10 @@ def evaluate(
     natural: Sequence[PositionSequence],
     audio: dict[str, NDArray[np.float64]] | None = None,
     fgd_models: Sequence[tuple[str, FGDModel]] = (),
-    bin_width: float = 2.5,
-    max_speed: float = 250.0,
+    bin_width: float | None = None,
+    max_speed: float | None = None,
     diversity_window: int = 30,
+    protocol: str = "default",
 ) -> EvaluationReport:
     """Every metric of ``generated`` against ``natural``.
 
@@ -163,18 +172,41 @@ def evaluate(
         natural: Natural clips' positions (the same joints).
         audio: ``{clip: onset times (s)}`` for beat consistency; clips without are skipped.
         fgd_models: ``(label, model)`` pairs; each gives one FGD row.
-        bin_width: Speed histogram bin width, units/s.
-        max_speed: Speed histogram last edge, units/s.
+        bin_width: Speed histogram bin width, units/s (default 2.5; ``"default"`` only).
+        max_speed: Speed histogram last edge, units/s (default 250; ``"default"`` only).
         diversity_window: Frames per window of the diversity metrics.
+        protocol: ``"default"``, or ``"genea2022"`` for positions from
+            ``load_positions(..., protocol="genea2022")``: jerk and acceleration, velocity and
+            acceleration histograms with their Hellinger distances, and CCA as GENEA 2022's
+            official scripts compute them (:mod:`cospeech.metrics.genea2022`).
+
+    Raises:
+        ConfigError: Unknown protocol, or a histogram option given with ``"genea2022"``.
+        InputFileError: The clips' joints or rates differ, or do not suit the protocol.
     """
+    check_protocol(protocol, None)
+    if protocol == "genea2022" and (bin_width is not None or max_speed is not None):
+        raise ConfigError(
+            "bin_width, max_speed: the genea2022 protocol fixes its histograms "
+            f"(np.arange(0, 49 + {HISTOGRAM_WIDTH}, {HISTOGRAM_WIDTH}), as calc_histogram.py); "
+            "leave them unset"
+        )
     if not generated or not natural:
         raise ValueError("evaluate needs at least one generated and one natural clip")
     _check_same_joints(generated, natural)
     fps = natural[0].fps
+    if protocol == "genea2022" and (
+        set(natural[0].joints) != GENEA2022_EVALUATION_JOINTS or abs(fps - FPS) > 1e-9
+    ):
+        raise InputFileError(
+            f"clip {natural[0].name!r} has {len(natural[0].joints)} joints at {fps:g} fps; the "
+            "genea2022 protocol scores the 58 joints at 30 fps that "
+            "load_positions(..., protocol='genea2022') gives"
+        )
     sets = {"generated": generated, "natural": natural}
     positions = {side: [s.positions for s in seqs] for side, seqs in sets.items()}
     report = EvaluationReport()
-    report.settings = {"fps": fps, "joints": list(natural[0].joints)}
+    report.settings = {"fps": fps, "joints": list(natural[0].joints), "protocol": protocol}
 
     def per_clip(name: str, score: Callable[[PositionSequence], float | None]) -> None:
         # A per-clip metric on both sides; clips it gives None for are left out.
@@ -188,18 +220,23 @@ def evaluate(
     per_clip("jerk (units/s^3)", lambda s: average_jerk(s.positions, fps))
     per_clip("acceleration (units/s^2)", lambda s: average_acceleration(s.positions, fps))
 
-    hist_g, edges = speed_histograms(positions["generated"], fps, bin_width, max_speed)
-    hist_n, _ = speed_histograms(positions["natural"], fps, bin_width, max_speed)
-    per_joint = hellinger_distance(hist_g, hist_n)
-    report.metrics["hellinger (speed)"] = {"generated": Stat.of(per_joint.tolist())}
-    report.per_joint["hellinger (speed)"] = dict(
-        zip(natural[0].joints, per_joint.tolist(), strict=True)
-    )
-    report.histograms = {
-        "edges": edges.tolist(),
-        "generated": hist_g.mean(0).tolist(),
-        "natural": hist_n.mean(0).tolist(),
-    }
+    if protocol == "genea2022":
+        _genea2022_distances(report, positions)
+    else:
+        width = 2.5 if bin_width is None else bin_width
+        top = 250.0 if max_speed is None else max_speed
+        hist_g, edges = speed_histograms(positions["generated"], fps, width, top)
+        hist_n, _ = speed_histograms(positions["natural"], fps, width, top)
+        per_joint = hellinger_distance(hist_g, hist_n)
+        report.metrics["hellinger (speed)"] = {"generated": Stat.of(per_joint.tolist())}
+        report.per_joint["hellinger (speed)"] = dict(
+            zip(natural[0].joints, per_joint.tolist(), strict=True)
+        )
+        report.histograms = {
+            "edges": edges.tolist(),
+            "generated": hist_g.mean(0).tolist(),
+            "natural": hist_n.mean(0).tolist(),
+        }
 
     for label, model in fgd_models:
         if model.joints != natural[0].joints:
@@ -243,8 +280,28 @@ def evaluate(
         report.per_joint["joint mae (units)"] = dict(
             zip(natural[0].joints, errors.mean(0).tolist(), strict=True)
         )
+    if protocol == "genea2022" and pairs:
+        per_pair, joined = cca_scores([(g.positions, n.positions) for g, n in pairs])
+        report.metrics["cca"] = {"generated": Stat.of(per_pair)}
+        report.metrics["cca (global)"] = {"generated": Stat(joined, math.nan, 1)}
     report.settings["paired clips"] = len(pairs)
     return report
+
+
+def _genea2022_distances(
+    report: EvaluationReport, positions: dict[str, list[NDArray[np.float64]]]
+) -> None:
+    """Velocity and acceleration Hellinger rows (calc_histogram.py, hellinger_distance.py)."""
+    for order, name in ((1, "hellinger (speed)"), (2, "hellinger (acceleration)")):
+        gen, edges = pooled_histogram(positions["generated"], order)
+        nat, _ = pooled_histogram(positions["natural"], order)
+        report.metrics[name] = {"generated": Stat(script_hellinger(gen, nat), math.nan, 1)}
+        if order == 1:
+            report.histograms = {
+                "edges": edges.tolist(),
+                "generated": (gen / max(gen.sum(), 1)).tolist(),
+                "natural": (nat / max(nat.sum(), 1)).tolist(),
+            }
 
 
 def evaluate_folders(
@@ -254,6 +311,7 @@ def evaluate_folders(
     fgd: Sequence[str | PathLike[str]] = (),
     joints: str | Sequence[str] | None = None,
     progress: bool = False,
+    protocol: str = "default",
     **options: Any,
 ) -> EvaluationReport:
     """Reads ``generated/*.bvh`` and ``natural/*.bvh`` (and ``audio/<stem>.wav``) and scores them.
@@ -263,14 +321,17 @@ def evaluate_folders(
         natural: Folder of natural BVH.
         audio: Folder of the speech, for beat consistency.
         fgd: FGD model files (``cospeech evaluate train-fgd``); each gives one FGD row.
-        joints: ``"all"``, ``"full"``, ``"upper"`` or a list of joint names.
+        joints: ``"all"``, ``"full"``, ``"upper"`` or a list of joint names (``"default"`` only).
         progress: tqdm bars while reading.
+        protocol: ``"default"`` or ``"genea2022"`` (see :func:`evaluate`); it decides how the
+            positions are made, too.
         **options: Passed to :func:`evaluate`.
     """
     from tqdm import tqdm
 
-    gen = load_folder(generated, joints, progress, desc="read generated")
-    nat = load_folder(natural, joints, progress, desc="read natural")
+    check_protocol(protocol, joints)
+    gen = load_folder(generated, joints, progress, desc="read generated", protocol=protocol)
+    nat = load_folder(natural, joints, progress, desc="read natural", protocol=protocol)
     onsets: dict[str, NDArray[np.float64]] = {}
     if audio is not None:
         audio_dir = Path(audio)
@@ -293,7 +354,7 @@ def evaluate_folders(
         for n in tqdm([n for n in names if n not in missing], desc="onsets", disable=not progress):
             onsets[n] = audio_onsets(audio_dir / f"{n}.wav")
     models = [(Path(p).stem, FGDModel.load(p)) for p in fgd]
-    report = evaluate(gen, nat, onsets or None, models, **options)
+    report = evaluate(gen, nat, onsets or None, models, protocol=protocol, **options)
     report.settings.update(
         generated=str(generated),
         natural=str(natural),

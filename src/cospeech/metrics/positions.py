@@ -2,7 +2,12 @@
 
 Metrics compare *positions* (forward kinematics of the rotations), in the file's units
 (centimetres for GENEA), never rotation channels: two files with different skeleton exports or
-representations are then comparable, and the numbers match the field's scripts.
+representations are then comparable.
+
+Two protocols make them: ``"default"``, the physically correct positions (a joint's position
+channels replace its offset, as Blender and MotionBuilder read BVH) at the file's own rate, for
+any skeleton; ``"genea2022"``, the coordinates of GENEA 2022's official scripts (see
+:mod:`cospeech.metrics.genea2022`), to put numbers next to the GENEA 2022 tables.
 """
 
 from __future__ import annotations
@@ -15,12 +20,14 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from cospeech.errors import InputFileError
+from cospeech.errors import ConfigError, InputFileError
+from cospeech.metrics.genea2022 import FPS, genea2022_positions
 from cospeech.motion import GENEA2022_FULL_BODY, GENEA2022_UPPER_BODY, Motion, read_bvh
 from cospeech.motion.kinematics import joint_positions
 
 __all__ = [
     "JOINT_SETS",
+    "PROTOCOLS",
     "PositionSequence",
     "joint_subset",
     "load_folder",
@@ -33,6 +40,25 @@ JOINT_SETS: dict[str, tuple[str, ...]] = {
     "full": GENEA2022_FULL_BODY,
     "upper": GENEA2022_UPPER_BODY,
 }
+
+
+#: Evaluation protocols: how positions are made and metrics computed.
+PROTOCOLS: tuple[str, ...] = ("default", "genea2022")
+
+
+def check_protocol(protocol: str, joints: str | Sequence[str] | None) -> None:
+    """Refuses an unknown protocol, or a joint set given with one that fixes its own.
+
+    Raises:
+        ConfigError: Naming the field and the choices.
+    """
+    if protocol not in PROTOCOLS:
+        raise ConfigError(f"protocol: unknown {protocol!r}; expected one of {', '.join(PROTOCOLS)}")
+    if protocol != "default" and joints not in (None, "all"):
+        raise ConfigError(
+            f"joints: the {protocol} protocol fixes its joints (the 58 of GENEA's bvh2npy.py); "
+            "leave joints unset"
+        )
 
 
 @dataclass(frozen=True)
@@ -93,16 +119,32 @@ def motion_positions(
 
 
 def load_positions(
-    path: str | PathLike[str], joints: str | Sequence[str] | None = None
+    path: str | PathLike[str],
+    joints: str | Sequence[str] | None = None,
+    protocol: str = "default",
 ) -> PositionSequence:
     """Reads a BVH file and returns its global joint positions.
 
+    Args:
+        path: The BVH file.
+        joints: A set name, a list of names, or all (``None``); only with ``"default"``.
+        protocol: ``"default"`` (the file's rate, physically correct bones) or
+            ``"genea2022"`` (GENEA 2022's coordinates: 30 fps, OFFSET + position channels, the
+            58 joints of ``bvh2npy.py`` in file order; save ``positions.reshape(F, -1)`` for a
+            ``.npy`` the official scripts read).
+
     Raises:
         BVHError: The file is malformed.
-        InputFileError: A requested joint is missing.
+        InputFileError: A requested joint is missing, or the file does not suit the protocol.
+        ConfigError: Unknown protocol, or joints given with ``"genea2022"``.
     """
+    check_protocol(protocol, joints)
     path = Path(path)
-    return replace(motion_positions(read_bvh(path), joints, str(path)), name=path.stem)
+    motion = read_bvh(path)
+    if protocol == "genea2022":
+        positions, names = genea2022_positions(motion, path)
+        return PositionSequence(path.stem, positions, float(FPS), names)
+    return replace(motion_positions(motion, joints, str(path)), name=path.stem)
 
 
 def load_folder(
@@ -110,12 +152,14 @@ def load_folder(
     joints: str | Sequence[str] | None = None,
     progress: bool = False,
     desc: str = "read",
+    protocol: str = "default",
 ) -> list[PositionSequence]:
-    """Every ``*.bvh`` of a folder, sorted by name, as positions.
+    """Every ``*.bvh`` of a folder, sorted by name, as positions (see :func:`load_positions`).
 
     Raises:
         InputFileError: The folder is missing or has no BVH files, or frame rates differ.
     """
+    check_protocol(protocol, joints)
     from tqdm import tqdm
 
     folder = Path(folder)
@@ -124,7 +168,9 @@ def load_folder(
     files = sorted(folder.glob("*.bvh"))
     if not files:
         raise InputFileError("no .bvh files in this folder", folder)
-    out = [load_positions(f, joints) for f in tqdm(files, desc=desc, disable=not progress)]
+    out = [
+        load_positions(f, joints, protocol) for f in tqdm(files, desc=desc, disable=not progress)
+    ]
     rates = {round(s.fps, 6) for s in out}
     if len(rates) > 1:
         raise InputFileError(
