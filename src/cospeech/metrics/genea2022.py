@@ -151,7 +151,7 @@ def pooled_histogram(
     return total, edges
 
 
-def script_hellinger(h1: NDArray[np.floating], h2: NDArray[np.floating]) -> float:
+def script_hellinger(h1: NDArray[np.number], h2: NDArray[np.number]) -> float:
     """``hellinger_distance.py``'s ``sqrt(1 - sum(sqrt(p q)))`` of two count histograms.
 
     Where rounding takes ``1 - sum`` below zero (identical histograms) the script's square root
@@ -168,7 +168,8 @@ def _pinv(x: NDArray[np.float64]) -> NDArray[np.float64]:
     """Pseudo-inverse cutting singular values below ``1e6 * eps`` of the largest (as sklearn)."""
     u, s, vt = np.linalg.svd(x, full_matrices=False)
     rank = int(np.sum(s > s.max() * 1e6 * np.finfo(np.float64).eps))
-    return np.asarray((u[:, :rank] / s[:rank]) @ vt[:rank], dtype=np.float64).T
+    inverse: NDArray[np.float64] = ((u[:, :rank] / s[:rank]) @ vt[:rank]).T
+    return inverse
 
 
 def canonical_correlation(
