@@ -14,6 +14,7 @@ from cospeech.models.reference import (
 )
 
 FIXTURE = Path(__file__).parent.parent / "data" / "tacotron2_small_parity.npz"
+SEED_POSTNET = FIXTURE.parent / "seed_padded_postnet.npz"
 
 
 @pytest.fixture(scope="module")
@@ -74,9 +75,17 @@ def test_teacher_forced_pass_matches(model, fixture):
     np.testing.assert_allclose(out.alignments.numpy(), fixture["tf_alignments"], atol=1e-5)
     # Outputs past item 1's length (70) are zero, as the seed's.
     assert not out.postnet[1, 70:].any() and not out.decoder[1, 70:].any()
-    # The fixture's tf_postnet_out is (2, 57, 90), not this 78-channel model's output (see
-    # tests/data/README.md); the free-running test checks the postnet.
-    assert fixture["tf_postnet_out"].shape != tuple(out.postnet.transpose(1, 2).shape)
+    # The postnet of the padded batch, against the seed's code run on it (seed_padded_postnet.npz;
+    # the parity fixture's own tf_postnet_out has the wrong shape, see tests/data/README.md).
+    # The seed's postnet reads the decoder's outputs past item 1's length: without that, its last
+    # valid frames differed by up to 1.1.
+    seed = np.load(SEED_POSTNET)
+    np.testing.assert_allclose(
+        out.decoder.transpose(1, 2).numpy(), seed["tf_decoder_out"], atol=1e-5
+    )
+    np.testing.assert_allclose(
+        out.postnet.transpose(1, 2).numpy(), seed["tf_postnet_out"], atol=1e-4
+    )
 
 
 def test_default_model_equals_the_seed_unpadded_and_is_batch_invariant(default_model, fixture):

@@ -49,15 +49,19 @@ class SeedPaddingTacotron2Gesture(Tacotron2Gesture):
     """:class:`Tacotron2Gesture` computing padded batches exactly as the seed's code does.
 
     The seed's convolutions read the previous layer's values past each length (bias and
-    BatchNorm make them nonzero), so a padded item's output depends on its padding. The seed
-    never meets this (it trains on equal-length crops and generates one clip at a time);
-    cospeech zeroes the padding instead, so that batched generation equals one clip at a time.
-    For a batch of equal lengths, or of one, the two classes give the same numbers. This one
-    exists to show parity on the fixture's padded batch.
+    BatchNorm make them nonzero), and its postnet reads the decoder's outputs past each length
+    (its ``parse_output`` zeroes them only afterwards), so a padded item's output depends on its
+    padding. The seed never meets this (it trains on equal-length crops and generates one clip
+    at a time); cospeech zeroes the padding instead, so that batched generation equals one clip
+    at a time. For a batch of equal lengths, or of one, the two classes give the same numbers.
+    This one exists to show parity on padded batches.
     """
 
     encoder_class = _SeedPaddingEncoder
     postnet_class = _SeedPaddingPostnet
+
+    def refine(self, decoded: Tensor, lengths: Tensor, valid: Tensor) -> Tensor:  # noqa: D102
+        return decoded + self.postnet(decoded, lengths)  # the seed's unmasked decoder output
 
 
 # (pattern in the seed's names, replacement in cospeech's)

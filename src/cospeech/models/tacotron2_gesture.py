@@ -146,11 +146,18 @@ class Tacotron2Gesture(Part, nn.Module):
             keep_alignments,
             cells,
         )
-        # Zeroed past each length before the postnet too: batched items equal items alone.
         valid = length_mask(lengths, inputs.shape[1])[..., None]
+        refined = self.refine(decoded, lengths, valid)
+        return GestureOutput(decoded * valid, refined * valid, alignments)
+
+    def refine(self, decoded: Tensor, lengths: Tensor, valid: Tensor) -> Tensor:
+        """Decoder output plus the postnet's correction, ``(B, T, out_dim)``.
+
+        The frames past each length are zeroed before the postnet, so a batched item equals
+        the item alone (``valid``: ``(B, T, 1)``); the caller zeroes them in the result.
+        """
         decoded = decoded * valid
-        refined = decoded + self.postnet(decoded, lengths)
-        return GestureOutput(decoded, refined * valid, alignments)
+        return decoded + self.postnet(decoded, lengths)
 
     def forward(
         self,
