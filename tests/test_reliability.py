@@ -369,6 +369,12 @@ _BAD_OPTIONS = [
     (["evaluate", "--generated", "g", "--natural", "n", "--max-speed", "nan"], "--max-speed"),
     (["evaluate", "--generated", "g", "--natural", "n", "--bin-width", "1e-9"], "speed bins"),
     (["evaluate", "--generated", "g", "--natural", "n", "--joints", "legs"], "invalid choice"),
+    (
+        ["evaluate", "--generated", "g", "--natural", "n", "--protocol", "genea2022"]
+        + ["--bin-width", "1"],
+        "--bin-width: the genea2022 protocol fixes its histograms",
+    ),
+    (["evaluate", "--generated", "g", "--natural", "n", "--protocol", "x"], "invalid choice"),
     (["evaluate", "train-fgd", "--natural", "n", "-o", "f.pt", "--window", "1"], "--window"),
     (["evaluate", "train-fgd", "--natural", "n", "-o", "f.pt", "--steps", "-2"], "--steps"),
     (["evaluate", "train-fgd", "--natural", "n", "-o", "f.pt", "--lr", "0"], "--lr"),
@@ -409,8 +415,8 @@ _VALUES = st.one_of(
 )
 _OPTIONS = {
     "demo": ["--steps", "--out"],
-    "generate": ["--speaker", "--batch-size", "--seed", "--split", "--quantize", "--device"],
-    "evaluate": ["--bin-width", "--max-speed", "--joints", "--out"],
+    "generate": ["--speaker", "--speaker-id", "--batch-size", "--seed", "--split", "--device"],
+    "evaluate": ["--bin-width", "--max-speed", "--joints", "--protocol", "--out"],
     "render": ["--start", "--duration", "--panel", "--frames", "--gif-fps", "--views"],
     "preprocess": ["--workers", "--max-mismatch", "--splits", "--recipe"],
     "synthetic": ["--train", "--val", "--test", "--seconds", "--speakers", "--seed"],

@@ -271,6 +271,17 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         **options,
     )
     print(report.table())
+    for used in report.settings["fgd"]:
+        seen = used["trained_on"]
+        data = (
+            f"{seen['clips']} clips of {seen['natural']}"
+            if {"clips", "natural"} <= set(seen)
+            else "unrecorded data (a file of cospeech 0.x before provenance)"
+        )
+        print(
+            f"FGD {used['file']}: sha256 {used['sha256'][:16]}, {used['network']} network, "
+            f"{used['window']}-frame windows, trained on {data} ({used['protocol']} positions)"
+        )
     out.mkdir(parents=True, exist_ok=True)
     report.write_json(out / "metrics.json")
     report.write_csv(out / "metrics.csv")
@@ -287,8 +298,17 @@ def _cmd_train_fgd(args: argparse.Namespace) -> int:
     from cospeech.metrics import load_folder, train_fgd_model
 
     output_file(args.out, "-o/--out")
-    natural = load_folder(args.natural, args.joints, progress=not args.quiet)
-    model, mse = train_fgd_model(
+    if args.protocol != "default" and args.joints is not None:
+        raise UsageError(
+            f"--joints: the {args.protocol} protocol fixes its joints (the 58 of GENEA's "
+            "bvh2npy.py); drop --joints"
+        )
+    if args.network == "genea2022" and args.window < 12:
+        raise UsageError(f"--window {args.window}: GENEA's FGD network needs 12 frames or more")
+    natural = load_folder(
+        args.natural, args.joints, progress=not args.quiet, protocol=args.protocol
+    )
+    model, loss = train_fgd_model(
         [s.positions for s in natural],
         natural[0].joints,
         window=args.window,
@@ -299,11 +319,19 @@ def _cmd_train_fgd(args: argparse.Namespace) -> int:
         lr=args.lr,
         seed=args.seed,
         progress=not args.quiet,
+        network=args.network,
+        protocol=args.protocol,
+        trained_on={
+            "natural": str(Path(args.natural).resolve()),
+            "clips": len(natural),
+            "frames": sum(s.n_frames for s in natural),
+        },
     )
     model.save(args.out)
     print(
-        f"wrote {args.out}: FGD autoencoder over {len(natural)} clips, {len(model.joints)} joints, "
-        f"{args.window}-frame windows; reconstruction MSE (normalised) {mse:.4f}"
+        f"wrote {args.out}: {args.network} FGD network over {len(natural)} clips, "
+        f"{len(model.joints)} joints ({args.protocol} positions), {args.window}-frame windows; "
+        f"final training loss (normalised) {loss:.4f}"
     )
     return 0
 
@@ -342,12 +370,33 @@ def _train_fgd_parser() -> argparse.ArgumentParser:
     p.add_argument("--debug", action="store_true", help="show tracebacks of input errors")
     p.add_argument("--natural", required=True, help="folder of natural BVH")
     p.add_argument("-o", "--out", required=True, help="the model file to write (e.g. fgd30.pt)")
-    p.add_argument("--joints", default="all", choices=JOINTS, help="joint set (default: all)")
+    p.add_argument(
+        "--network",
+        default="cospeech",
+        choices=("cospeech", "genea2022"),
+        help="cospeech's autoencoder, or GENEA 2022's FGD embedding net (FGD/embedding_net.py) "
+        "with its loss and optimiser (default: %(default)s)",
+    )
+    p.add_argument(
+        "--protocol",
+        default="default",
+        choices=PROTOCOLS,
+        help="positions to train on; evaluate with the same --protocol (default: %(default)s)",
+    )
+    p.add_argument("--joints", choices=JOINTS, help="joint set (default: all; default protocol)")
     p.add_argument("--window", type=count(4, 10**4), default=30, help="frames per window (30, 60)")
-    p.add_argument("--stride", type=count(1, 10**4), default=5, help="frames between windows")
+    p.add_argument(
+        "--stride",
+        type=count(1, 10**4),
+        help="frames between windows (default 5; window / 2 for the genea2022 network)",
+    )
     p.add_argument("--steps", type=count(1, 10**7), default=2000, help="training steps")
     p.add_argument("--batch-size", type=count(1, 2**16), default=64)
-    p.add_argument("--lr", type=real(0, 10, low_open=True), default=1e-3)
+    p.add_argument(
+        "--lr",
+        type=real(0, 10, low_open=True),
+        help="learning rate (default 1e-3; 5e-4 for the genea2022 network)",
+    )
     p.add_argument("--seed", type=SEED, default=0)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=_cmd_train_fgd)

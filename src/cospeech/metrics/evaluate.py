@@ -24,7 +24,7 @@ from cospeech.atomic import atomic_path
 from cospeech.errors import ConfigError, InputFileError
 from cospeech.metrics.beats import audio_onsets, beat_consistency, motion_beats
 from cospeech.metrics.diversity import average_pairwise_distance, joint_mae, l1_diversity
-from cospeech.metrics.fgd import FGDModel
+from cospeech.metrics.fgd import FGDModel, file_digest
 from cospeech.metrics.genea2022 import (
     FPS,
     GENEA2022_EVALUATION_JOINTS,
@@ -37,7 +37,7 @@ from cospeech.metrics.histogram import hellinger_distance, speed_histograms
 from cospeech.metrics.kinematic import average_acceleration, average_jerk, mean_std
 from cospeech.metrics.positions import PositionSequence, check_protocol, load_folder
 
-__all__ = ["EvaluationReport", "Stat", "evaluate", "evaluate_folders"]
+__all__ = ["EvaluationReport", "Stat", "evaluate", "evaluate_folders", "fgd_provenance"]
 
 
 @dataclass(frozen=True)
@@ -239,6 +239,12 @@ def evaluate(
         }
 
     for label, model in fgd_models:
+        if model.protocol != protocol:
+            raise InputFileError(
+                f"FGD model {label!r} was trained on {model.protocol!r}-protocol positions, the "
+                f"evaluation uses {protocol!r}; expected the same (train it with --protocol "
+                f"{protocol})"
+            )
         if model.joints != natural[0].joints:
             raise InputFileError(
                 f"FGD model {label!r} was trained on {len(model.joints)} joints, the motion has "
@@ -304,6 +310,18 @@ def _genea2022_distances(
             }
 
 
+def fgd_provenance(path: str | PathLike[str], model: FGDModel) -> dict[str, Any]:
+    """What a report says of an FGD model: its file and hash, network, and training data."""
+    return {
+        "file": str(path),
+        "sha256": file_digest(path),
+        "network": model.network.name,
+        "window": model.window,
+        "protocol": model.protocol,
+        "trained_on": model.trained_on,
+    }
+
+
 def evaluate_folders(
     generated: str | PathLike[str],
     natural: str | PathLike[str],
@@ -359,7 +377,7 @@ def evaluate_folders(
         generated=str(generated),
         natural=str(natural),
         audio=None if audio is None else str(audio),
-        fgd=[str(p) for p in fgd],
+        fgd=[fgd_provenance(p, m) for p, (_, m) in zip(fgd, models, strict=True)],
         clips={"generated": len(gen), "natural": len(nat)},
     )
     return report

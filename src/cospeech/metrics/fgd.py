@@ -2,37 +2,40 @@
 
 A convolutional autoencoder learns to reconstruct windows of natural joint positions; its
 bottleneck is the feature space. FGD is the Fréchet distance between Gaussians fitted to the
-features of generated and of natural windows. Our autoencoder is trainable on any dataset's
-natural motion (:func:`train_fgd_model`), and its checkpoint carries the window, the joints and
-the normalisation, so one file defines the metric.
+features of generated and of natural windows. The autoencoder (cospeech's, or GENEA 2022's: see
+:mod:`cospeech.metrics.fgd_networks`) is trainable on any dataset's natural motion
+(:func:`train_fgd_model`), and its file carries the network, the window, the joints, the
+normalisation, the positions protocol and what it was trained on, so one file defines the metric.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from os import PathLike
 from typing import Any
 
 import numpy as np
 import torch
 from numpy.typing import NDArray
-from torch import nn
 
 from cospeech.atomic import atomic_path
 from cospeech.checkpoint import load_torch_file
 from cospeech.errors import CheckpointError
+from cospeech.metrics.fgd_networks import FGD_NETWORKS, FGDNetwork, MotionAutoencoder
 
 __all__ = [
     "FGDModel",
     "MotionAutoencoder",
+    "file_digest",
     "frechet_distance",
     "frechet_gesture_distance",
     "motion_windows",
     "train_fgd_model",
 ]
 
-_FORMAT = "cospeech-fgd-1"
+_FORMAT = "cospeech-fgd-2"
+_FORMATS = ("cospeech-fgd-1", _FORMAT)  # version 1: cospeech's network, no provenance
 
 
 def frechet_distance(
@@ -86,61 +89,9 @@ def motion_windows(
     return np.stack(out) if out else np.zeros((0, window, dims), np.float32)
 
 
-def _conv_length(n: int) -> int:
-    return (n - 1) // 2 + 1  # kernel 3, stride 2, padding 1
-
-
-class MotionAutoencoder(nn.Module):
-    """Convolutional autoencoder of ``(B, window, channels)`` motion windows.
-
-    Two stride-2 convolutions and one more, flattened to a ``latent``-d feature; the decoder
-    mirrors it with linear upsampling back to the window length.
-
-    Args:
-        channels: Channels per frame (joints x 3).
-        window: Frames per window.
-        latent: Size of the feature FGD compares.
-        hidden: Channels of the convolutions.
-    """
-
-    def __init__(self, channels: int, window: int, latent: int = 32, hidden: int = 128) -> None:
-        super().__init__()
-        self.window = window
-        self.reduced = _conv_length(_conv_length(window))
-        act = nn.LeakyReLU(0.2)
-        self.encoder = nn.Sequential(
-            nn.Conv1d(channels, hidden // 2, 3, stride=2, padding=1),
-            act,
-            nn.Conv1d(hidden // 2, hidden, 3, stride=2, padding=1),
-            act,
-            nn.Conv1d(hidden, hidden, 3, padding=1),
-            act,
-            nn.Flatten(),
-            nn.Linear(hidden * self.reduced, latent),
-        )
-        self.expand = nn.Linear(latent, hidden * self.reduced)
-        self.decoder = nn.Sequential(
-            nn.Conv1d(hidden, hidden, 3, padding=1),
-            act,
-            nn.Upsample(size=window, mode="linear", align_corners=False),
-            nn.Conv1d(hidden, hidden // 2, 3, padding=1),
-            act,
-            nn.Conv1d(hidden // 2, channels, 3, padding=1),
-        )
-
-    def encode(self, x: torch.Tensor) -> torch.Tensor:
-        """``x: (B, window, channels)`` -> ``(B, latent)``."""
-        return self.encoder(x.transpose(1, 2))  # type: ignore[no-any-return]
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """Reconstruction of ``x: (B, window, channels)``, same shape."""
-        z = self.expand(self.encode(x)).view(len(x), -1, self.reduced)
-        return self.decoder(z).transpose(1, 2)  # type: ignore[no-any-return]
-
-
 @dataclass
 class FGDModel:
-    """A trained FGD feature extractor: the autoencoder, its normalisation and windowing.
+    """A trained FGD feature extractor: the network, its normalisation and windowing.
 
     Args:
         network: The autoencoder.
@@ -149,14 +100,19 @@ class FGDModel:
         joints: Joint names the positions must have, in order.
         fps: Frame rate of the training data.
         stride: Frames between the starts of consecutive windows.
+        protocol: The positions protocol of the training data (``"default"``, ``"genea2022"``);
+            the motion it scores must come from the same.
+        trained_on: What it was trained on (folder, clips, frames, steps, seed...), for reports.
     """
 
-    network: MotionAutoencoder
+    network: FGDNetwork
     mean: NDArray[np.float32]
     std: NDArray[np.float32]
     joints: tuple[str, ...]
     fps: float
     stride: int
+    protocol: str = "default"
+    trained_on: dict[str, Any] = field(default_factory=dict)
 
     @property
     def window(self) -> int:
@@ -189,19 +145,18 @@ class FGDModel:
 
     def save(self, path: str | PathLike[str]) -> None:
         """Writes the model atomically, as tensors and plain values (``weights_only``-loadable)."""
-        net = self.network
         payload = {
             "format": _FORMAT,
-            "state_dict": net.state_dict(),
-            "channels": len(self.mean),
-            "window": net.window,
-            "latent": net.encoder[-1].out_features,
-            "hidden": net.encoder[2].out_channels,
+            "network": self.network.name,
+            "config": self.network.config(),
+            "state_dict": self.network.state_dict(),
             "mean": torch.from_numpy(self.mean),
             "std": torch.from_numpy(self.std),
             "joints": list(self.joints),
             "fps": self.fps,
             "stride": self.stride,
+            "protocol": self.protocol,
+            "trained_on": self.trained_on,
         }
         with atomic_path(path) as tmp:
             torch.save(payload, tmp)
@@ -214,19 +169,28 @@ class FGDModel:
             CheckpointError: The file is missing, not loadable safely, or not an FGD model.
         """
         payload: Any = load_torch_file(path, "FGD model")
-        if not isinstance(payload, dict) or payload.get("format") != _FORMAT:
+        if not isinstance(payload, dict) or payload.get("format") not in _FORMATS:
             raise CheckpointError(
                 f"not an FGD model (expected a file of `cospeech evaluate train-fgd`, "
                 f"format {_FORMAT!r})",
                 path,
             )
         try:
-            net = MotionAutoencoder(
-                int(payload["channels"]),
-                int(payload["window"]),
-                int(payload["latent"]),
-                int(payload["hidden"]),
-            )
+            if payload["format"] == _FORMAT:
+                kind = str(payload["network"])
+                if kind not in FGD_NETWORKS:
+                    raise ValueError(
+                        f"network {kind!r} unknown; expected one of {', '.join(FGD_NETWORKS)}"
+                    )
+                config = {str(k): int(v) for k, v in dict(payload["config"]).items()}
+                net: FGDNetwork = FGD_NETWORKS[kind](**config)
+            else:
+                net = MotionAutoencoder(
+                    int(payload["channels"]),
+                    int(payload["window"]),
+                    int(payload["latent"]),
+                    int(payload["hidden"]),
+                )
             net.load_state_dict(payload["state_dict"])
             return cls(
                 net,
@@ -235,6 +199,8 @@ class FGDModel:
                 tuple(str(j) for j in payload["joints"]),
                 float(payload["fps"]),
                 int(payload["stride"]),
+                str(payload.get("protocol", "default")),
+                dict(payload.get("trained_on", {})),
             )
         except (KeyError, TypeError, ValueError, RuntimeError, AttributeError) as exc:
             raise CheckpointError(
@@ -246,35 +212,48 @@ def train_fgd_model(
     natural: Sequence[NDArray[np.floating]],
     joints: Sequence[str],
     window: int = 30,
-    stride: int = 5,
+    stride: int | None = None,
     fps: float = 30.0,
     steps: int = 2000,
     batch_size: int = 64,
-    lr: float = 1e-3,
+    lr: float | None = None,
     latent: int = 32,
     seed: int = 0,
     progress: bool = False,
+    network: str = "cospeech",
+    protocol: str = "default",
+    trained_on: dict[str, Any] | None = None,
 ) -> tuple[FGDModel, float]:
-    """Trains the autoencoder to reconstruct windows of natural motion.
+    """Trains an FGD autoencoder to reconstruct windows of natural motion.
 
     Args:
         natural: Each ``(F, J, 3)`` global joint positions.
         joints: Their joint names (stored, and checked when the model is used).
         window: Frames per window (30, 60 and 90 are the usual choices).
-        stride: Frames between window starts.
+        stride: Frames between window starts (default 5; ``window // 2`` for ``"genea2022"``,
+            as GENEA's ``train_AE.py``).
         fps: The data's frame rate (stored).
-        steps: Optimiser steps (Adam).
+        steps: Optimiser steps.
         batch_size: Windows per step.
-        lr: Learning rate.
-        latent: Feature size.
+        lr: Learning rate (default 1e-3; 5e-4 for ``"genea2022"``, as ``train_AE.py``).
+        latent: Feature size (``"cospeech"`` only; GENEA's network has 32).
         seed: Seed of initialisation and batch order.
         progress: Show a tqdm bar.
+        network: A name of :data:`~cospeech.metrics.fgd_networks.FGD_NETWORKS`.
+        protocol: The positions protocol ``natural`` came from (stored).
+        trained_on: Provenance stored with the model (the data's folder, clip count...).
 
     Returns:
-        ``(model, final reconstruction MSE on the normalised training windows)``.
+        ``(model, final training loss per normalised training window)``: the reconstruction
+        MSE for ``"cospeech"``, GENEA's L1 pose + difference loss for ``"genea2022"``.
     """
     from tqdm import tqdm
 
+    if network not in FGD_NETWORKS:
+        raise ValueError(f"network {network!r} unknown; expected one of {', '.join(FGD_NETWORKS)}")
+    genea = network == "genea2022"
+    stride = (max(window // 2, 1) if genea else 5) if stride is None else stride
+    lr = (5e-4 if genea else 1e-3) if lr is None else lr
     w = motion_windows(natural, window, stride)
     if len(w) < 2:
         raise ValueError(f"the natural motion gives {len(w)} window(s) of {window} frames; need 2+")
@@ -286,20 +265,37 @@ def train_fgd_model(
     gen = torch.Generator().manual_seed(seed)
     with torch.random.fork_rng():
         torch.manual_seed(seed)
-        net = MotionAutoencoder(x.shape[-1], window, latent)
-    opt = torch.optim.Adam(net.parameters(), lr=lr)
+        net = (
+            FGD_NETWORKS[network](x.shape[-1], window)
+            if genea
+            else MotionAutoencoder(x.shape[-1], window, latent)
+        )
+    opt = net.optimizer(lr)
     net.train()
-    loss = torch.tensor(float("nan"))
+    size = min(batch_size, len(x))
     for _ in tqdm(range(steps), desc="train FGD autoencoder", disable=not progress):
-        batch = x[torch.randint(len(x), (min(batch_size, len(x)),), generator=gen)]
-        loss = nn.functional.mse_loss(net(batch), batch)
+        loss = net.loss(x[torch.randint(len(x), (size,), generator=gen)])
         opt.zero_grad()
         loss.backward()  # type: ignore[no-untyped-call]
         opt.step()
     net.eval()
     with torch.no_grad():
-        final = float(
-            np.mean([nn.functional.mse_loss(net(c), c).item() for c in torch.split(x, 512)])
-        )
-    model = FGDModel(net, mean.astype(np.float32), std, tuple(joints), fps, stride)
+        losses = [net.loss(c).item() for c in torch.split(x, 512)]
+    # GENEA's loss sums over the batch: report it per window, like cospeech's mean.
+    final = float(np.sum(losses) / len(x)) if genea else float(np.mean(losses))
+    provenance = {"steps": steps, "seed": seed, "windows": len(w), **(trained_on or {})}
+    model = FGDModel(
+        net, mean.astype(np.float32), std, tuple(joints), fps, stride, protocol, provenance
+    )
     return model, final
+
+
+def file_digest(path: str | PathLike[str]) -> str:
+    """The sha256 of a file, hex (how reports name the FGD model they used)."""
+    import hashlib
+
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
