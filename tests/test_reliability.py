@@ -368,10 +368,10 @@ _BAD_OPTIONS = [
     (["evaluate", "--generated", "g", "--natural", "n", "--bin-width", "0"], "--bin-width"),
     (["evaluate", "--generated", "g", "--natural", "n", "--max-speed", "nan"], "--max-speed"),
     (["evaluate", "--generated", "g", "--natural", "n", "--bin-width", "1e-9"], "speed bins"),
+    (["evaluate", "--generated", "g", "--natural", "n", "--max-speed", "1"], "expected 2 to"),
     (["evaluate", "--generated", "g", "--natural", "n", "--joints", "legs"], "invalid choice"),
     (
-        ["evaluate", "--generated", "g", "--natural", "n", "--protocol", "genea2022"]
-        + ["--bin-width", "1"],
+        ["evaluate", "--generated", "g", "--natural", "n", "--protocol=genea2022", "--bin-width=1"],
         "--bin-width: the genea2022 protocol fixes its histograms",
     ),
     (["evaluate", "--generated", "g", "--natural", "n", "--protocol", "x"], "invalid choice"),

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, NoReturn, TextIO
 
 from cospeech import __version__
 from cospeech.errors import ConfigError, CospeechError, UsageError
@@ -253,10 +254,10 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if args.protocol == "default":
         bin_width = 2.5 if args.bin_width is None else args.bin_width
         max_speed = 250.0 if args.max_speed is None else args.max_speed
-        if max_speed / bin_width > _MAX_BINS:
+        if not 2 <= max_speed / bin_width <= _MAX_BINS:
             raise UsageError(
                 f"--max-speed {max_speed:g} / --bin-width {bin_width:g} makes "
-                f"{max_speed / bin_width:.3g} speed bins; expected at most {_MAX_BINS}"
+                f"{max_speed / bin_width:.3g} speed bins; expected 2 to {_MAX_BINS}"
             )
         options = {"bin_width": bin_width, "max_speed": max_speed}
     out = output_folder(args.out, "--out")
@@ -384,7 +385,9 @@ def _train_fgd_parser() -> argparse.ArgumentParser:
         help="positions to train on; evaluate with the same --protocol (default: %(default)s)",
     )
     p.add_argument("--joints", choices=JOINTS, help="joint set (default: all; default protocol)")
-    p.add_argument("--window", type=count(4, 10**4), default=30, help="frames per window (30, 60)")
+    p.add_argument(
+        "--window", type=count(4, 10**4), default=30, help="frames per window (30, 60 or 90)"
+    )
     p.add_argument(
         "--stride",
         type=count(1, 10**4),
@@ -454,7 +457,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="generate BVH from speech with a trained checkpoint",
         description="Generates motion for speech with a checkpoint of `cospeech fit`, which "
         "carries everything needed (features, statistics, representation, skeleton). One clip: "
-        "--wav a.wav [--tsv a.tsv] [--speaker N] -o a.bvh. Many, batched: --wav DIR [--tsv DIR] "
+        "--wav a.wav [--tsv a.tsv] [--speaker-id N] -o a.bvh. Many, batched: --wav DIR [--tsv DIR] "
         "-o OUTDIR, or --data ROOT --split tst -o OUTDIR (GENEA 2022 or 2023 layout, speakers "
         "from its metadata). Models with interlocutor features (genea2023_dyadic) also take the "
         "other party's --interlocutor-wav/-tsv/-bvh (files, or folders with the same stems). "
@@ -640,11 +643,35 @@ def main(argv: Sequence[str] | None = None) -> int:
     debug = "--debug" in given
     lightning = bool(given) and given[0] in ("fit", "validate", "test", "predict")
     prog = f"cospeech {given[0]}" if lightning else "cospeech"
-    return _reporting(lambda: _run(given), debug, prog)
+    shown = warnings.showwarning
+    warnings.showwarning = _warning_line  # cospeech's own warnings as one line, like errors
+    try:
+        return _reporting(lambda: _run(given), debug, prog)
+    finally:
+        warnings.showwarning = shown
+
+
+_PACKAGE = str(Path(__file__).resolve().parent)
+_DEFAULT_SHOWWARNING = warnings.showwarning
+
+
+def _warning_line(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    """``cospeech: warning: ...`` for warnings raised in cospeech; others as Python shows them."""
+    if not str(Path(filename).resolve()).startswith(_PACKAGE):
+        _DEFAULT_SHOWWARNING(message, category, filename, lineno, file, line)
+        return
+    print(f"cospeech: warning: {_one_line(message)}", file=sys.stderr if file is None else file)
 
 
 def _run(given: list[str]) -> int:
-    modules, argv = _take_imports(given)
+    modules, argv = _take_imports([a for a in given if a != "--debug"])  # main() read it
     _load_plugins(modules)  # the user's parts first: recipes and checkpoints may name them
     if argv and argv[0] in ("fit", "validate", "test", "predict"):
         return _lightning(argv)
@@ -667,7 +694,7 @@ def _lightning(argv: list[str]) -> int:
     from cospeech.lit.cli import run_lightning_cli
 
     try:
-        run_lightning_cli([a for a in argv if a != "--debug"])
+        run_lightning_cli(argv)
     except argparse.ArgumentError as exc:  # an option or config value: a usage error
         raise UsageError(argument_error_message(exc)) from exc
     except SystemExit as exc:

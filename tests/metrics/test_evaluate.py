@@ -82,7 +82,9 @@ def test_bad_inputs_name_the_file_and_what_was_expected(folders, tmp_path, capsy
     with pytest.raises(InputFileError, match=r"a\.bvh: skeleton has no joint\(s\) b_l_wrist"):
         load_folder(tmp_path / "small", "upper")
     # Different joints on the two sides.
-    with pytest.raises(InputFileError, match="expected the same joints everywhere"):
+    with pytest.raises(
+        InputFileError, match="expected the same joints in the same order everywhere"
+    ):
         evaluate_folders(tmp_path / "small", folders / "natural")
     # An unknown joint set.
     with pytest.raises(InputFileError, match="unknown joint set 'legs'; expected one of all"):

@@ -125,7 +125,9 @@ def test_cli_trains_genea_fgd_and_evaluate_prints_its_provenance(
 
     fgd = tmp_path / "g.pt"
     natural = str(genea_files / "natural")
-    trained = run("train-fgd", "--natural", natural, "-o", str(fgd), "--network", "genea2022")
+    trained = run(
+        "train-fgd", "--natural", natural, "-o", str(fgd), "--network", "genea2022", "--steps", "20"
+    )
     assert trained.returncode == 0, trained.stderr
     assert "genea2022 FGD network over 3 clips, 83 joints (default positions)" in trained.stdout
     trained = run(

@@ -104,7 +104,7 @@ def test_protocol_fixes_its_own_settings(files: Path) -> None:
         evaluate_folders(
             files / "smoothed", files / "natural", joints="upper", protocol="genea2022"
         )
-    with pytest.raises(ConfigError, match="bin_width, max_speed: the genea2022 protocol"):
+    with pytest.raises(ConfigError, match="bin_width: the genea2022 protocol fixes its histograms"):
         evaluate_folders(files / "smoothed", files / "natural", protocol="genea2022", bin_width=1.0)
     with pytest.raises(ConfigError, match="protocol: unknown 'genea2023'"):
         load_positions(files / "natural" / "clip_a.bvh", protocol="genea2023")

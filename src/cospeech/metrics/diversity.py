@@ -23,9 +23,9 @@ def _pairwise_mean(
     sequences: Sequence[NDArray[np.floating]], window: int, p: float, max_windows: int, seed: int
 ) -> tuple[float, int]:
     w = motion_windows(sequences, window, window)
-    w = w.reshape(len(w), -1)
-    if len(w) < 2:
+    if len(w) < 2:  # clips shorter than two windows in all: no pairs
         return float("nan"), len(w)
+    w = w.reshape(len(w), -1)
     if len(w) > max_windows:  # all pairs grow with the square; a fixed random subset bounds it
         w = w[np.random.default_rng(seed).choice(len(w), max_windows, replace=False)]
     # scipy's pdist: each pair once, in C, single-threaded (no thread pool to share).

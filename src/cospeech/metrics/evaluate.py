@@ -57,13 +57,13 @@ class Stat:
         m, s = mean_std(kept)
         return cls(m, s if len(kept) > 1 else float("nan"), len(kept))
 
-    def format(self) -> str:
-        """``mean ± std`` with 4 significant digits, ``-`` when empty."""
+    def format(self, digits: int = 4) -> str:
+        """``mean ± std`` with ``digits`` significant digits, ``-`` when empty."""
         if self.n == 0:
             return "-"
         if math.isnan(self.std):
-            return f"{self.mean:.4g}"
-        return f"{self.mean:.4g} ± {self.std:.3g}"
+            return f"{self.mean:.{digits}g}"
+        return f"{self.mean:.{digits}g} ± {self.std:.3g}"
 
 
 @dataclass
@@ -89,8 +89,16 @@ class EvaluationReport:
         """A plain-text table: one row per metric, generated and natural columns."""
         rows = [("metric", "generated", "natural")]
         for name, sides in self.metrics.items():
+            # CCA lives near 1 (0.99996 and 1 differ): more digits, or every value prints as 1.
+            digits = 10 if name.startswith("cca") else 4
             nat = sides.get("natural")
-            rows.append((name, sides["generated"].format(), "" if nat is None else nat.format()))
+            rows.append(
+                (
+                    name,
+                    sides["generated"].format(digits),
+                    "" if nat is None else nat.format(digits),
+                )
+            )
         widths = [max(len(r[i]) for r in rows) for i in range(3)]
         lines = [
             "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows
@@ -138,20 +146,53 @@ def _num(x: float) -> str:
 
 
 def _check_same_joints(
-    generated: Sequence[PositionSequence], natural: Sequence[PositionSequence]
+    generated: Sequence[PositionSequence],
+    natural: Sequence[PositionSequence],
+    protocol: str,
+    folders: tuple[str, str] = ("generated", "natural"),
 ) -> None:
+    """Every clip has the reference's joints in its order, its rate, and frames for a jerk."""
     ref = natural[0]
+    where = {id(s): folders[0] for s in generated} | {id(s): folders[1] for s in natural}
+
+    def named(s: PositionSequence) -> str:
+        return f"clip {s.name!r} of {where[id(s)]}"
+
+    hint = "" if protocol != "default" else " (or choose a shared joint set with --joints)"
     for s in [*generated, *natural]:
         if s.joints != ref.joints:
+            missing = [j for j in ref.joints if j not in s.joints]
+            extra = [j for j in s.joints if j not in ref.joints]
+            if missing or extra:
+                what = "; ".join(
+                    f"{label} {', '.join(js[:5])}{' ...' if len(js) > 5 else ''}"
+                    for label, js in (("lacks", missing), ("has extra", extra))
+                    if js
+                )
+            else:
+                first = next(
+                    i for i, (a, b) in enumerate(zip(s.joints, ref.joints, strict=True)) if a != b
+                )
+                what = (
+                    f"has the same joints in another order (joint {first} is "
+                    f"{s.joints[first]!r}, not {ref.joints[first]!r})"
+                )
             raise InputFileError(
-                f"clip {s.name!r} has joints {len(s.joints)} ({', '.join(s.joints[:3])}, ...), "
-                f"clip {ref.name!r} has {len(ref.joints)} ({', '.join(ref.joints[:3])}, ...); "
-                "expected the same joints everywhere (choose a joint set with --joints)"
+                f"{named(s)} {what}, against {named(ref)}; expected the same joints in the "
+                f"same order everywhere{hint}"
             )
         if abs(s.fps - ref.fps) > 1e-6:
             raise InputFileError(
-                f"clip {s.name!r} is at {s.fps:g} fps, {ref.name!r} at {ref.fps:g}; "
-                "expected one rate"
+                f"{named(s)} is at {s.fps:g} fps, {named(ref)} at {ref.fps:g}; expected one rate"
+            )
+        if s.n_frames < 4:
+            raise InputFileError(
+                f"{named(s)} has {s.n_frames} frame(s); the jerk needs 4 or more"
+                + (
+                    " (the genea2022 protocol drops the last frame)"
+                    if protocol != "default"
+                    else ""
+                )
             )
 
 
@@ -164,6 +205,7 @@ def evaluate(
     max_speed: float | None = None,
     diversity_window: int = 30,
     protocol: str = "default",
+    folders: tuple[str, str] = ("generated", "natural"),
 ) -> EvaluationReport:
     """Every metric of ``generated`` against ``natural``.
 
@@ -179,21 +221,23 @@ def evaluate(
             ``load_positions(..., protocol="genea2022")``: jerk and acceleration, velocity and
             acceleration histograms with their Hellinger distances, and CCA as GENEA 2022's
             official scripts compute them (:mod:`cospeech.metrics.genea2022`).
+        folders: How messages name the two sides (their folders, for ``evaluate_folders``).
 
     Raises:
         ConfigError: Unknown protocol, or a histogram option given with ``"genea2022"``.
         InputFileError: The clips' joints or rates differ, or do not suit the protocol.
     """
     check_protocol(protocol, None)
-    if protocol == "genea2022" and (bin_width is not None or max_speed is not None):
+    given = [n for n, v in (("bin_width", bin_width), ("max_speed", max_speed)) if v is not None]
+    if protocol == "genea2022" and given:
         raise ConfigError(
-            "bin_width, max_speed: the genea2022 protocol fixes its histograms "
+            f"{', '.join(given)}: the genea2022 protocol fixes its histograms "
             f"(np.arange(0, 49 + {HISTOGRAM_WIDTH}, {HISTOGRAM_WIDTH}), as calc_histogram.py); "
             "leave them unset"
         )
     if not generated or not natural:
         raise ValueError("evaluate needs at least one generated and one natural clip")
-    _check_same_joints(generated, natural)
+    _check_same_joints(generated, natural, protocol, folders)
     fps = natural[0].fps
     if protocol == "genea2022" and (
         set(natural[0].joints) != GENEA2022_EVALUATION_JOINTS or abs(fps - FPS) > 1e-9
@@ -225,6 +269,11 @@ def evaluate(
     else:
         width = 2.5 if bin_width is None else bin_width
         top = 250.0 if max_speed is None else max_speed
+        if top / width < 2:
+            raise ConfigError(
+                f"max_speed {top:g} / bin_width {width:g} makes {top / width:.3g} speed bins; "
+                "expected 2 or more (one bin puts every frame in it: a distance of 0)"
+            )
         hist_g, edges = speed_histograms(positions["generated"], fps, width, top)
         hist_n, _ = speed_histograms(positions["natural"], fps, width, top)
         per_joint = hellinger_distance(hist_g, hist_n)
@@ -239,6 +288,11 @@ def evaluate(
         }
 
     for label, model in fgd_models:
+        if abs(model.fps - fps) > 1e-6:
+            raise InputFileError(
+                f"FGD model {label!r} was trained on {model.fps:g}-fps motion, the clips are at "
+                f"{fps:g} fps; expected the same rate (its windows are {model.window} frames)"
+            )
         if model.protocol != protocol:
             raise InputFileError(
                 f"FGD model {label!r} was trained on {model.protocol!r}-protocol positions, the "
@@ -249,6 +303,14 @@ def evaluate(
             raise InputFileError(
                 f"FGD model {label!r} was trained on {len(model.joints)} joints, the motion has "
                 f"{len(natural[0].joints)}; expected the same joint set (see --joints)"
+            )
+        short = [s.name for s in [*generated, *natural] if s.n_frames < model.window]
+        if short:
+            warnings.warn(
+                f"FGD model {label!r}: {len(short)} clip(s) shorter than its {model.window}-frame "
+                f"window give it nothing ({', '.join(short[:3])}"
+                f"{' ...' if len(short) > 3 else ''})",
+                stacklevel=2,
             )
         try:
             fgd = model.distance(positions["generated"], positions["natural"])
@@ -277,6 +339,15 @@ def evaluate(
 
     by_name = {s.name: s for s in natural}
     pairs = [(g, by_name[g.name]) for g in generated if g.name in by_name]
+    if len(pairs) < len(generated):
+        alone = [g.name for g in generated if g.name not in by_name]
+        paired = "joint mae, cca" if protocol == "genea2022" else "joint mae"
+        warnings.warn(
+            f"{len(alone)} of {len(generated)} generated clip(s) have no natural clip of the same "
+            f"stem ({', '.join(alone[:3])}{' ...' if len(alone) > 3 else ''}); the paired "
+            f"metrics ({paired}) use {len(pairs)} pair(s)",
+            stacklevel=2,
+        )
     if pairs:
         errors = np.stack([joint_mae(g.positions, n.positions) for g, n in pairs])  # (P, J)
         report.metrics["joint mae (units)"] = {"generated": Stat.of(errors.mean(1).tolist())}
@@ -289,6 +360,7 @@ def evaluate(
     if protocol == "genea2022" and pairs:
         per_pair, joined = cca_scores([(g.positions, n.positions) for g, n in pairs])
         report.metrics["cca"] = {"generated": Stat.of(per_pair)}
+        report.clips["cca"] = dict(zip([g.name for g, _ in pairs], per_pair, strict=False))
         report.metrics["cca (global)"] = {"generated": Stat(joined, math.nan, 1)}
     report.settings["paired clips"] = len(pairs)
     return report
@@ -326,7 +398,7 @@ def evaluate_folders(
     generated: str | PathLike[str],
     natural: str | PathLike[str],
     audio: str | PathLike[str] | None = None,
-    fgd: Sequence[str | PathLike[str]] = (),
+    fgd: str | PathLike[str] | Sequence[str | PathLike[str]] = (),
     joints: str | Sequence[str] | None = None,
     progress: bool = False,
     protocol: str = "default",
@@ -371,13 +443,29 @@ def evaluate_folders(
             )
         for n in tqdm([n for n in names if n not in missing], desc="onsets", disable=not progress):
             onsets[n] = audio_onsets(audio_dir / f"{n}.wav")
-    models = [(Path(p).stem, FGDModel.load(p)) for p in fgd]
-    report = evaluate(gen, nat, onsets or None, models, protocol=protocol, **options)
+    files = [fgd] if isinstance(fgd, (str, PathLike)) else list(fgd)
+    loaded = [FGDModel.load(p) for p in files]
+    stems = [Path(p).stem for p in files]
+    # Two files of one name (run1/fgd30.pt, run2/fgd30.pt) get their hash in the label.
+    labels = [
+        f"{stem}@{file_digest(p)[:8]}" if stems.count(stem) > 1 else stem
+        for stem, p in zip(stems, files, strict=True)
+    ]
+    models = list(zip(labels, loaded, strict=True))
+    report = evaluate(
+        gen,
+        nat,
+        onsets or None,
+        models,
+        protocol=protocol,
+        folders=(str(generated), str(natural)),
+        **options,
+    )
     report.settings.update(
         generated=str(generated),
         natural=str(natural),
         audio=None if audio is None else str(audio),
-        fgd=[fgd_provenance(p, m) for p, (_, m) in zip(fgd, models, strict=True)],
+        fgd=[fgd_provenance(p, m) for p, m in zip(files, loaded, strict=True)],
         clips={"generated": len(gen), "natural": len(nat)},
     )
     return report

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from cospeech.atomic import atomic_path
 from cospeech.checkpoint import load_torch_file
-from cospeech.errors import CheckpointError
+from cospeech.errors import CheckpointError, InputFileError
 from cospeech.metrics.fgd_networks import FGD_NETWORKS, FGDNetwork, MotionAutoencoder
 
 __all__ = [
@@ -256,7 +256,11 @@ def train_fgd_model(
     lr = (5e-4 if genea else 1e-3) if lr is None else lr
     w = motion_windows(natural, window, stride)
     if len(w) < 2:
-        raise ValueError(f"the natural motion gives {len(w)} window(s) of {window} frames; need 2+")
+        longest = max((len(s) for s in natural), default=0)
+        raise InputFileError(
+            f"the natural motion gives {len(w)} window(s) of {window} frames (its longest clip "
+            f"has {longest}); expected clips long enough for 2 or more (a smaller --window)"
+        )
     mean = w.reshape(-1, w.shape[-1]).mean(0)
     # Channels that never move (a fixed joint) get unit scale instead of a division by zero.
     std = w.reshape(-1, w.shape[-1]).std(0)

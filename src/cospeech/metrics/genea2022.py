@@ -109,6 +109,12 @@ def genea2022_positions(
             str(source),
         )
     kept = motion.slice_frames(slice(0, -1, rate_in // FPS))  # values[0:-1:rate]
+    if kept.n_frames < 4:
+        raise InputFileError(
+            f"{motion.n_frames} frame(s) leave {kept.n_frames} at 30 fps (bvh2npy.py drops the "
+            "last frame); the jerk needs 4 or more",
+            str(source),
+        )
     rotations = local_rotations(kept)
     for j in range(sk.n_joints):  # pymo leaves joints with fewer than 3 rotations unrotated
         if 0 < len(sk.rotation_columns(j)) < 3:

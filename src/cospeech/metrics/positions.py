@@ -54,7 +54,7 @@ def check_protocol(protocol: str, joints: str | Sequence[str] | None) -> None:
     """
     if protocol not in PROTOCOLS:
         raise ConfigError(f"protocol: unknown {protocol!r}; expected one of {', '.join(PROTOCOLS)}")
-    if protocol != "default" and joints not in (None, "all"):
+    if protocol != "default" and joints is not None:
         raise ConfigError(
             f"joints: the {protocol} protocol fixes its joints (the 58 of GENEA's bvh2npy.py); "
             "leave joints unset"
@@ -171,6 +171,23 @@ def load_folder(
     out = [
         load_positions(f, joints, protocol) for f in tqdm(files, desc=desc, disable=not progress)
     ]
+    for s, f in zip(out, files, strict=True):
+        if s.joints != out[0].joints:
+            missing = sorted(set(out[0].joints) - set(s.joints))
+            extra = sorted(set(s.joints) - set(out[0].joints))
+            what = (
+                "; ".join(
+                    f"{label} {', '.join(js[:5])}{' ...' if len(js) > 5 else ''}"
+                    for label, js in (("lacks", missing), ("has extra", extra))
+                    if js
+                )
+                or "has its joints in another order"
+            )
+            hint = " (or choose a shared joint set with --joints)" if protocol == "default" else ""
+            raise InputFileError(
+                f"{what}, against {files[0].name}; expected the same joints in every file{hint}",
+                f,
+            )
     rates = {round(s.fps, 6) for s in out}
     if len(rates) > 1:
         raise InputFileError(

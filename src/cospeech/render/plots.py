@@ -48,8 +48,12 @@ def plot_report(report: EvaluationReport, folder: str | PathLike[str]) -> list[P
         used = np.flatnonzero(np.add(h["natural"], h["generated"]) > 0)
         ax.set_xlim(0, edges[used[-1] + 1] if len(used) else edges[-1])
         ax.set_yscale("log")  # still joints put most frames in the first bin
-        ax.set_xlabel("joint speed (units/s; last bin: all faster)")
-        ax.set_ylabel("fraction of frames (mean over joints)")
+        if report.settings.get("protocol") == "genea2022":  # calc_histogram.py's Total
+            ax.set_xlabel("speed (cm/s; faster values dropped, as calc_histogram.py)")
+            ax.set_ylabel("fraction of values (pooled)")
+        else:
+            ax.set_xlabel("joint speed (units/s; last bin: all faster)")
+            ax.set_ylabel("fraction of frames (mean over joints)")
         d = report.metrics.get("hellinger (speed)", {}).get("generated")
         ax.set_title(f"speed histograms, Hellinger {d.mean:.3f}" if d else "speed histograms")
         ax.legend()
