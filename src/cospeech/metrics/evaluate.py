@@ -35,7 +35,12 @@ from cospeech.metrics.genea2022 import (
 )
 from cospeech.metrics.histogram import hellinger_distance, speed_histograms
 from cospeech.metrics.kinematic import average_acceleration, average_jerk, mean_std
-from cospeech.metrics.positions import PositionSequence, check_protocol, load_folder
+from cospeech.metrics.positions import (
+    PositionSequence,
+    check_protocol,
+    joint_difference,
+    load_folder,
+)
 
 __all__ = ["EvaluationReport", "Stat", "evaluate", "evaluate_folders", "fgd_provenance"]
 
@@ -161,22 +166,7 @@ def _check_same_joints(
     hint = "" if protocol != "default" else " (or choose a shared joint set with --joints)"
     for s in [*generated, *natural]:
         if s.joints != ref.joints:
-            missing = [j for j in ref.joints if j not in s.joints]
-            extra = [j for j in s.joints if j not in ref.joints]
-            if missing or extra:
-                what = "; ".join(
-                    f"{label} {', '.join(js[:5])}{' ...' if len(js) > 5 else ''}"
-                    for label, js in (("lacks", missing), ("has extra", extra))
-                    if js
-                )
-            else:
-                first = next(
-                    i for i, (a, b) in enumerate(zip(s.joints, ref.joints, strict=True)) if a != b
-                )
-                what = (
-                    f"has the same joints in another order (joint {first} is "
-                    f"{s.joints[first]!r}, not {ref.joints[first]!r})"
-                )
+            what = joint_difference(s.joints, ref.joints)
             raise InputFileError(
                 f"{named(s)} {what}, against {named(ref)}; expected the same joints in the "
                 f"same order everywhere{hint}"

@@ -61,6 +61,23 @@ def check_protocol(protocol: str, joints: str | Sequence[str] | None) -> None:
         )
 
 
+def joint_difference(joints: Sequence[str], reference: Sequence[str]) -> str:
+    """How ``joints`` differ from ``reference``: ``"lacks a, b; has extra c"`` or the order."""
+    missing = [j for j in reference if j not in joints]
+    extra = [j for j in joints if j not in reference]
+    if missing or extra:
+        return "; ".join(
+            f"{label} {', '.join(js[:5])}{' ...' if len(js) > 5 else ''}"
+            for label, js in (("lacks", missing), ("has extra", extra))
+            if js
+        )
+    first = next(i for i, (a, b) in enumerate(zip(joints, reference, strict=True)) if a != b)
+    return (
+        f"has the same joints in another order (joint {first} is {joints[first]!r}, "
+        f"not {reference[first]!r})"
+    )
+
+
 @dataclass(frozen=True)
 class PositionSequence:
     """One clip's global joint positions.
@@ -173,16 +190,7 @@ def load_folder(
     ]
     for s, f in zip(out, files, strict=True):
         if s.joints != out[0].joints:
-            missing = sorted(set(out[0].joints) - set(s.joints))
-            extra = sorted(set(s.joints) - set(out[0].joints))
-            what = (
-                "; ".join(
-                    f"{label} {', '.join(js[:5])}{' ...' if len(js) > 5 else ''}"
-                    for label, js in (("lacks", missing), ("has extra", extra))
-                    if js
-                )
-                or "has its joints in another order"
-            )
+            what = joint_difference(s.joints, out[0].joints)
             hint = " (or choose a shared joint set with --joints)" if protocol == "default" else ""
             raise InputFileError(
                 f"{what}, against {files[0].name}; expected the same joints in every file{hint}",
