@@ -238,3 +238,18 @@ def test_demo_end_to_end(tmp_path, capsys):
     assert abs(read_bvh(bvh).n_frames - 30 * 6.0) <= 1
     assert str(result.checkpoint) in out and "mean pose" in out
     assert result.model_error > 0 and result.mean_pose_error > 0
+    # The suggested next command, pasted, gives the demo's own output again.
+    (line,) = [x for x in out.splitlines() if x.startswith("next (this gives")]
+    command = line.split(": ", 1)[1].split()
+    assert (
+        command[:2] == ["cospeech", "generate"] and "--tsv" in command and "--speaker-id" in command
+    )
+    done = subprocess.run(
+        [sys.executable, "-m", "cospeech", *command[1:]],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    np.testing.assert_array_equal(read_bvh(tmp_path / bvh.name).channels, read_bvh(bvh).channels)

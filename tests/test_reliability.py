@@ -235,6 +235,58 @@ def test_ctrl_c_in_generate_says_interrupted(tmp_path, capsys, monkeypatch, smal
     assert not out.exists() and not list(tmp_path.glob(".a.bvh*"))
 
 
+def test_sigterm_in_fit_saves_the_last_step_and_exits_143(tmp_path, cache):
+    # As `timeout -s TERM`, a scheduler or `docker stop` ends it: Lightning stops after the step.
+    args = [sys.executable, "-m", "cospeech", "fit", "--config", "tiny"]
+    args += ["--data.cache", str(cache), "--trainer.max_steps", "100000"]
+    args += ["--trainer.default_root_dir", str(tmp_path), "--trainer.enable_progress_bar", "false"]
+    proc = subprocess.Popen(args, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list(tmp_path.glob("**/metrics.csv")) and time.monotonic() < deadline:
+        time.sleep(0.5)
+    time.sleep(2)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143, err
+    lines = err.strip().splitlines()
+    assert "Traceback" not in err and lines[-1] == "cospeech fit: terminated (SIGTERM)"
+    (saved,) = [x for x in lines if x.startswith("saved step ")]
+    step = int(saved.split()[2].rstrip(":"))
+    (last,) = tmp_path.glob("**/last.ckpt")
+    assert saved.endswith(str(last)) and step > 0
+    assert torch.load(last, weights_only=True)["global_step"] == step
+
+
+def test_sigterm_in_generate_exits_143(tmp_path, capsys, monkeypatch, small_checkpoint):
+    wav = tmp_path / "a.wav"
+    soundfile.write(wav, np.zeros(44100, dtype=np.float32), 44100)
+
+    def terminated(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(30)  # the handler raises in here
+        raise AssertionError("SIGTERM did not end the command")
+
+    # main() takes SIGTERM only when nobody else has: it must be free, or this would kill pytest.
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    monkeypatch.setattr(Generator, "generate_many", terminated)
+    out = tmp_path / "a.bvh"
+    argv = ["generate", "--checkpoint", str(small_checkpoint), "--wav", str(wav), "-o", str(out)]
+    assert cli.main(argv) == 143
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "cospeech: terminated (SIGTERM)"
+    assert not out.exists() and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+
+
+def test_python_m_cospeech_and_the_recipe_list(tmp_path):
+    done = subprocess.run(
+        [sys.executable, "-m", "cospeech", "list", "recipes"], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    lines = dict(line.split(None, 1) for line in done.stdout.strip().splitlines())
+    assert set(lines) >= {"tiny", "genea2022_fsh", "genea2022_usk", "genea2023_dyadic"}
+    assert lines["genea2022_fsh"].startswith("GENEA Challenge 2022, full body")
+    assert all(text.endswith(".") for text in lines.values())  # a whole first sentence
+
+
 # --- outputs -------------------------------------------------------------------------------
 
 

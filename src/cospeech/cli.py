@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import signal
 import sys
 import warnings
 from collections.abc import Callable, Sequence
@@ -11,7 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn, TextIO
 
 from cospeech import __version__
-from cospeech.errors import ConfigError, CospeechError, UsageError
+from cospeech.errors import ConfigError, CospeechError, Terminated, UsageError
 from cospeech.options import SEED, count, output_file, output_folder, real
 
 if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
@@ -50,10 +51,37 @@ def _registries() -> dict[str, object]:
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
+    if args.kind == "recipes":
+        _print_recipes()
+        return 0
     for kind, registry in _registries().items():
         if args.kind in (None, kind):
             print(f"{kind}: {', '.join(registry.names())}")  # type: ignore[attr-defined]
+    if args.kind is None:
+        print("recipes: " + ", ".join(_recipe_lines()))
     return 0
+
+
+def _recipe_lines() -> dict[str, str]:
+    """``{name: first line of its header comment}`` of the packaged recipes."""
+    from cospeech.config import recipe_names, resolve_recipe
+
+    lines = {}
+    for name in recipe_names():
+        head = []
+        for line in resolve_recipe(name).read_text(encoding="utf-8").splitlines():
+            if not line.startswith("#"):
+                break
+            head.append(line.lstrip("# ").strip())
+        lines[name] = re.split(r"(?<=\.)\s+", " ".join(head), maxsplit=1)[0]  # first sentence
+    return lines
+
+
+def _print_recipes() -> None:
+    lines = _recipe_lines()
+    width = max(map(len, lines), default=0)
+    for name, line in lines.items():
+        print(f"{name.ljust(width)}  {line}")
 
 
 def _cmd_bvh_info(args: argparse.Namespace) -> int:
@@ -564,8 +592,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--gif-fps", type=real(0, 120, low_open=True), default=15.0, help="GIF frame rate"
     )
     p.set_defaults(func=_cmd_render)
-    p = sub.add_parser("list", help="list the registered parts of each kind")
-    p.add_argument("kind", nargs="?", choices=sorted(_registries()), help="only this kind")
+    p = sub.add_parser(
+        "list", help="list the registered parts of each kind, and the packaged recipes"
+    )
+    p.add_argument(
+        "kind",
+        nargs="?",
+        choices=[*sorted(_registries()), "recipes"],
+        help="only this kind; `recipes`: each packaged recipe with its one-line summary",
+    )
     p.set_defaults(func=_cmd_list)
     p = sub.add_parser("bvh-info", help="read BVH files and summarise them (checks they parse)")
     p.add_argument("files", nargs="+", help="BVH files")
@@ -638,17 +673,28 @@ def _load_plugins(modules: Sequence[str]) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status (0 done, 1 failed, 2 usage, 130 interrupted)."""
+    """Entry point; returns the exit status (0 done, 1 failed, 2 usage, 130 Ctrl-C, 143 SIGTERM)."""
     given = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in given
     lightning = bool(given) and given[0] in ("fit", "validate", "test", "predict")
     prog = f"cospeech {given[0]}" if lightning else "cospeech"
     shown = warnings.showwarning
     warnings.showwarning = _warning_line  # cospeech's own warnings as one line, like errors
+    # SIGTERM (a scheduler, `timeout`, `docker stop`) ends the command as Ctrl-C does, exit 143;
+    # a handler an embedding program installed is left alone.
+    terminate = signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    if terminate:
+        signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         return _reporting(lambda: _run(given), debug, prog)
     finally:
         warnings.showwarning = shown
+        if terminate:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated
 
 
 _PACKAGE = str(Path(__file__).resolve().parent)
@@ -729,6 +775,11 @@ def _reporting(command: Callable[[], int], debug: bool, prog: str) -> int:
             raise
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        if debug:
+            raise
+        print(f"{prog}: terminated (SIGTERM)", file=sys.stderr)
+        return 143
     except UsageError as exc:
         if debug:
             raise

@@ -135,8 +135,16 @@ def _report(r: DemoResult) -> None:
         f"{r.mean_pose_error:.5f} ({ratio:.2f}x, {verdict} the mean pose)"
     )
     if r.generated:
-        wav = r.corpus / "tst" / "wav" / f"{r.generated[0].stem}.wav"
-        print(
-            "next: cospeech generate --checkpoint "
-            f"{r.checkpoint} --wav {wav} -o {r.generated[0].stem}.bvh"
-        )
+        print(f"next (this gives {r.generated[0].name} again): {_next_command(r)}")
+
+
+def _next_command(r: DemoResult) -> str:
+    """The ``cospeech generate`` line that reproduces the demo's first output."""
+    stem = r.generated[0].stem
+    item = next(i for i in dataset_inputs(r.corpus, "tst")[0] if i.label == stem)
+    parts = ["cospeech generate --checkpoint", str(r.checkpoint), "--wav", str(item.wav)]
+    if item.tsv is not None:
+        parts += ["--tsv", str(item.tsv)]
+    if item.speaker is not None:
+        parts += ["--speaker-id", str(item.speaker + 1)]  # the metadata's id, from 1
+    return " ".join([*parts, "-o", f"{stem}.bvh"])

@@ -14,6 +14,14 @@ class CospeechError(Exception):
     """Base class of every error caused by bad input to cospeech."""
 
 
+class Terminated(BaseException):
+    """The process was asked to stop (SIGTERM: a scheduler, ``timeout``, ``docker stop``).
+
+    Like ``KeyboardInterrupt`` a ``BaseException``, so no ``except Exception`` swallows it; the
+    ``cospeech`` command ends with exit status 143 (128 + SIGTERM) after saving what it can.
+    """
+
+
 class ConfigError(CospeechError, ValueError):
     """A recipe, config entry or registry name is invalid."""
 

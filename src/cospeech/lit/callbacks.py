@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import lightning
 from lightning.pytorch.callbacks import BasePredictionWriter, ModelCheckpoint
+from lightning.pytorch.utilities.exceptions import SIGTERMException
 from torch import Tensor
 
 from cospeech.bundle import bundle_representation
@@ -58,7 +60,7 @@ class BVHWriter(BasePredictionWriter):
 
 
 class LastCheckpoint(lightning.Callback):
-    """Saves the final weights as ``last.ckpt`` when ``fit`` ends or is interrupted (Ctrl-C).
+    """Saves the final weights as ``last.ckpt`` when ``fit`` ends or is stopped (Ctrl-C, SIGTERM).
 
     Lightning's :class:`~lightning.pytorch.callbacks.ModelCheckpoint` writes ``last.ckpt`` only
     when it saves anything else (after a validation or every n steps), so a run whose last step
@@ -79,17 +81,28 @@ class LastCheckpoint(lightning.Callback):
         pl_module: lightning.LightningModule,
         exception: BaseException,
     ) -> None:
-        """On Ctrl-C, saves the weights reached (a crash saves nothing: they may be broken)."""
-        if isinstance(exception, KeyboardInterrupt):
-            self.save(trainer)
+        """On Ctrl-C or SIGTERM, saves the weights reached and says where, in one line.
+
+        A crash saves nothing: its weights may be broken. Lightning raises ``SIGTERMException``
+        after a whole step, so the step's weights are consistent; Ctrl-C may land within one.
+        """
+        if isinstance(exception, (KeyboardInterrupt, SIGTERMException)):
+            for path in self.save(trainer):
+                if trainer.is_global_zero:
+                    print(f"saved step {trainer.global_step}: {path}", file=sys.stderr)
 
     @staticmethod
-    def save(trainer: lightning.Trainer) -> None:
-        """Writes each keeping callback's ``last.ckpt`` at ``trainer.global_step``."""
+    def save(trainer: lightning.Trainer) -> list[str]:
+        """Writes each keeping callback's ``last.ckpt`` at ``trainer.global_step``; their paths."""
         callbacks = [c for c in trainer.checkpoint_callbacks if isinstance(c, ModelCheckpoint)]
+        paths = []
         for callback in [c for c in callbacks if c.save_last] or callbacks[:1]:
             callback.save_last = callback.save_last or True
             # Lightning saves last.ckpt with anything it saves, so a save at this step was one.
-            if callback._last_global_step_saved == trainer.global_step and callback.last_model_path:
-                continue
-            callback._save_last_checkpoint(trainer, callback._monitor_candidates(trainer))
+            if not (
+                callback._last_global_step_saved == trainer.global_step and callback.last_model_path
+            ):
+                callback._save_last_checkpoint(trainer, callback._monitor_candidates(trainer))
+            if callback.last_model_path:
+                paths.append(callback.last_model_path)
+        return paths

@@ -18,6 +18,7 @@ recipe value they replace is a warning.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import warnings
 from collections.abc import Mapping, Sequence
@@ -27,11 +28,12 @@ from jsonargparse import Namespace
 from lightning.fabric.utilities.exceptions import MisconfigurationException
 from lightning.pytorch.callbacks import ModelCheckpoint
 from lightning.pytorch.cli import LightningCLI
+from lightning.pytorch.utilities.exceptions import SIGTERMException
 
 from cospeech.checkpoint import check_names, load_checkpoint, local_path
 from cospeech.config import load_config, resolve_recipe
 from cospeech.data.datamodule import GestureDataModule
-from cospeech.errors import CheckpointError, ConfigError, UsageError
+from cospeech.errors import CheckpointError, ConfigError, Terminated, UsageError
 from cospeech.features.audio import preload_librosa
 from cospeech.lit.aliases import argument_error_message, install_aliases
 from cospeech.lit.callbacks import LastCheckpoint
@@ -258,18 +260,27 @@ def run_lightning_cli(args: Sequence[str], **kwargs: Any) -> GestureCLI:
         raise UsageError(str(exc)) from exc
     preload_librosa()  # before DDP or preprocessing start other processes
     install_aliases()
-    with warnings.catch_warnings():
-        # LightningCLI warns when args are given while sys.argv has some: ours are sys.argv's.
-        warnings.filterwarnings("ignore", message=".*args parameter is intended.*")
-        return GestureCLI(
-            GestureModule,
-            GestureDataModule,
-            # Errors raised, not printed with the whole usage: cli.main prints one line.
-            parser_kwargs={"parser_mode": "omegaconf", "exit_on_error": False},
-            save_config_kwargs={"overwrite": True},
-            # The module builds its own Adam from model.lr and model.weight_decay (the paper's);
-            # Lightning's --optimizer options would print as null and could not replace it.
-            auto_configure_optimizers=False,
-            args=list(args),
-            **kwargs,
-        )
+    # Lightning stops on SIGTERM at the end of a step (SIGTERMException, after LastCheckpoint
+    # saved the step): the command's own SIGTERM handler, which raises at once, is set aside
+    # so Lightning does not call it mid-step.
+    ours = signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    try:
+        with warnings.catch_warnings():
+            # LightningCLI warns when args are given while sys.argv has some: ours are sys.argv's.
+            warnings.filterwarnings("ignore", message=".*args parameter is intended.*")
+            return GestureCLI(
+                GestureModule,
+                GestureDataModule,
+                # Errors raised, not printed with the whole usage: cli.main prints one line.
+                parser_kwargs={"parser_mode": "omegaconf", "exit_on_error": False},
+                save_config_kwargs={"overwrite": True},
+                # The module builds its own Adam from model.lr and model.weight_decay (the
+                # paper's); Lightning's --optimizer options would print as null.
+                auto_configure_optimizers=False,
+                args=list(args),
+                **kwargs,
+            )
+    except SIGTERMException as exc:  # a bare SystemExit: it would end the process with 0
+        raise Terminated from exc
+    finally:
+        signal.signal(signal.SIGTERM, ours)
