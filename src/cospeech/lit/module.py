@@ -247,12 +247,15 @@ def adam(
 ) -> torch.optim.Adam:
     """The training's Adam, fused (one kernel over all the parameters) where it can be.
 
-    Fused, the preset's 28.6 M parameters take 18 ms a step instead of 78-117 ms (2 CPU
-    cores). Not under mixed precision (``mixed``): a fused Adam unscales the gradients inside
-    its step, and Lightning's gradient clipping must unscale them before it.
+    Fused, a step over the preset's 28.6 M parameters is one kernel instead of a loop over its
+    tensors, several times faster on CPU. Not under mixed precision (``mixed``): a fused Adam
+    unscales the gradients inside its step, and Lightning's gradient clipping must unscale them
+    before it. torch has a fused Adam for CPU tensors from 2.4 (for CUDA from 2.0); before, CPU
+    training takes the loop-over-tensors one.
     """
     parameters = list(parameters)
+    devices = ("cpu", "cuda") if torch.__version__ >= "2.4" else ("cuda",)
     fused = not mixed and all(
-        p.is_floating_point() and p.device.type in ("cpu", "cuda") for p in parameters
+        p.is_floating_point() and p.device.type in devices for p in parameters
     )
     return torch.optim.Adam(parameters, lr=lr, weight_decay=weight_decay, fused=fused)
