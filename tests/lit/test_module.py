@@ -104,3 +104,14 @@ def test_mixed_precision_with_clipping_keeps_adam_unfused(cache, tmp_path):
     trainer.fit(module, dm)
     assert not trainer.optimizers[0].defaults["fused"]
     assert any(not torch.equal(a, b) for a, b in zip(before, module.parameters(), strict=True))
+
+
+def test_adam_is_unfused_on_cpu_before_torch_2_4(monkeypatch):
+    from torch.torch_version import TorchVersion
+
+    from cospeech.lit.module import adam
+
+    params = [torch.nn.Parameter(torch.zeros(3))]
+    assert adam(params, 1e-3, 0.0).defaults["fused"]
+    monkeypatch.setattr(torch, "__version__", TorchVersion("2.3.1"))  # no fused CPU Adam there
+    assert not adam(params, 1e-3, 0.0).defaults["fused"]
