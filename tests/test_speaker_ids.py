@@ -7,7 +7,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from cospeech import cli
 from cospeech.motion import read_bvh
 
 
@@ -43,21 +45,22 @@ def test_metadata_id_is_index_plus_one(
 
 
 def test_unknown_speakers_are_usage_errors(
-    small_checkpoint: Path, corpus: Path, tmp_path: Path
+    small_checkpoint: Path, corpus: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    # In-process (the subprocess runs above show the command as a user runs it).
+    wav = next(iter(sorted((corpus / "tst" / "wav").glob("*.wav"))))
+    base = ["generate", "--checkpoint", str(small_checkpoint), "--wav", str(wav), "--quiet"]
+    out = tmp_path / "x.bvh"
     # The tiny recipe has GENEA 2022's 17 speakers.
     for extra, shown in (
         (["--speaker-id", "18"], "--speaker-id 18: the checkpoint knows 17 speakers"),
         (["--speaker", "17"], "--speaker 17: the checkpoint knows 17 speakers"),
     ):
-        done = _generate(small_checkpoint, corpus, tmp_path / "x.bvh", *extra)
-        assert done.returncode == 2
-        line = done.stderr.strip()
+        assert cli.main([*base, "-o", str(out), *extra]) == 2
+        line = capsys.readouterr().err.strip()
         assert shown in line and "metadata ids 1..17 with --speaker-id" in line
-        assert not (tmp_path / "x.bvh").exists()
-    both = _generate(
-        small_checkpoint, corpus, tmp_path / "x.bvh", "--speaker", "1", "--speaker-id", "2"
-    )
-    assert both.returncode == 2 and "not allowed with argument" in both.stderr
-    zero = _generate(small_checkpoint, corpus, tmp_path / "x.bvh", "--speaker-id", "0")
-    assert zero.returncode == 2 and "--speaker-id" in zero.stderr
+        assert not out.exists()
+    assert cli.main([*base, "-o", str(out), "--speaker", "1", "--speaker-id", "2"]) == 2
+    assert "not allowed with argument" in capsys.readouterr().err
+    assert cli.main([*base, "-o", str(out), "--speaker-id", "0"]) == 2
+    assert "--speaker-id" in capsys.readouterr().err
