@@ -10,6 +10,9 @@ builds its masks with ``torch.cuda.*Tensor`` (made CPU tensors here), and its pr
 in eval mode (its ``F.dropout`` is made the identity, as for the fixture)::
 
     python tests/data/make_seed_padded_postnet.py SEED_CHECKOUT/Tacotron2
+    python tests/data/make_seed_padded_postnet.py SEED_CHECKOUT/Tacotron2 --paper-size
+
+The second prints cospeech's difference to the seed's code at paper size instead.
 """
 
 from __future__ import annotations
@@ -25,7 +28,8 @@ import torch
 HERE = Path(__file__).parent
 
 
-def main(seed_dir: Path) -> None:
+def _shims(seed_dir: Path) -> None:
+    """CPU masks and no dropout for the seed's code (its arithmetic untouched)."""
     torch.cuda.LongTensor = lambda *size: torch.empty(*size, dtype=torch.long)  # type: ignore[assignment,misc]
     torch.cuda.BoolTensor = lambda *size: torch.empty(*size, dtype=torch.bool)  # type: ignore[assignment,misc]
     sys.path.insert(0, str(seed_dir))
@@ -34,6 +38,11 @@ def main(seed_dir: Path) -> None:
     functional = types.SimpleNamespace(**vars(torch.nn.functional))
     functional.dropout = lambda x, *args, **kwargs: x
     seed.F = functional
+
+
+def main(seed_dir: Path) -> None:
+    _shims(seed_dir)
+    import common.model as seed
 
     fixture = np.load(HERE / "tacotron2_small_parity.npz")
     hparams = types.SimpleNamespace(**json.loads(str(fixture["hparams"])))
@@ -59,5 +68,54 @@ def main(seed_dir: Path) -> None:
     print(f"wrote {HERE / 'seed_padded_postnet.npz'}: postnet {tuple(postnet.shape)}")
 
 
+def paper_size(seed_dir: Path) -> None:
+    """Prints |cospeech - seed's code| on a padded batch at paper size (seeded random weights)."""
+    _shims(seed_dir)
+    import common.model as seed
+    from common.hparams import create_hparams
+
+    from cospeech.models import Tacotron2Gesture
+    from cospeech.models.reference import SeedPaddingTacotron2Gesture, from_reference_checkpoint
+
+    torch.manual_seed(0)
+    reference = seed.Tacotron2(types.SimpleNamespace(**vars(create_hparams())))
+    for m in reference.modules():  # BatchNorm statistics that are not the identity
+        if isinstance(m, torch.nn.BatchNorm1d):
+            m.running_mean.uniform_(-0.5, 0.5)
+            m.running_var.uniform_(0.5, 2.0)
+    reference.eval()
+    x, y, lengths = torch.randn(2, 427, 90), 0.5 * torch.randn(2, 78, 90), torch.tensor([90, 70])
+    x[1, :, 70:], y[1, :, 70:] = 0, 0
+    with torch.no_grad():
+        dec, post, _, _ = reference((x, lengths, y, 90, lengths))
+
+    class Masked(SeedPaddingTacotron2Gesture):  # the postnet input before the fix
+        refine = Tacotron2Gesture.refine
+
+    for label, cls in (
+        ("masked postnet input", Masked),
+        ("the seed's", SeedPaddingTacotron2Gesture),
+    ):
+        net = from_reference_checkpoint(
+            {"state_dict": reference.state_dict()},
+            model_class=cls,
+            inference_prenet_dropout=False,
+            p_attention_dropout=0.0,
+            p_decoder_dropout=0.0,
+        ).eval()
+        with torch.no_grad():
+            out = net(x.transpose(1, 2), lengths, y.transpose(1, 2))
+        for i, n in enumerate(lengths.tolist()):
+            d = (out.postnet.transpose(1, 2)[i, :, :n] - post[i, :, :n]).abs()
+            e = (out.decoder.transpose(1, 2)[i, :, :n] - dec[i, :, :n]).abs().max()
+            print(
+                f"{label}: item {i} (length {n}): postnet max diff {d.max():.3g} at frame "
+                f"{int(d.max(0).values.argmax())}, decoder {e:.2g}"
+            )
+
+
 if __name__ == "__main__":
-    main(Path(sys.argv[1]).resolve())
+    if "--paper-size" in sys.argv:
+        paper_size(Path(sys.argv[1]).resolve())
+    else:
+        main(Path(sys.argv[1]).resolve())

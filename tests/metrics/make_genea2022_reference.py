@@ -16,6 +16,10 @@ lines, unmodified) and nothing of cospeech's metrics. Two steps, two environment
        python tests/metrics/make_genea2022_reference.py official /tmp/g22 \
            --genea GENEA_CHECKOUT --pymo DIR_WITH_PYMO --out tests/metrics/genea2022_reference.json
 
+3. With cospeech, the official numbers next to cospeech's (both protocols)::
+
+       python tests/metrics/make_genea2022_reference.py compare /tmp/g22
+
 The positions step follows ``bvh2npy.py``'s pipeline (pymo's ``DownSampler(tgt_fps=30,
 keep_all=False)``, then ``MocapParameterizer('position')``) on one file at a time, and takes the
 58 ``target_joints`` afterwards, in the file's joint order: pymo's ``JointSelector`` fails on this
@@ -164,6 +168,47 @@ def _official(root: Path, genea: Path, pymo: Path, out: Path) -> None:
     print(f"wrote {out}")
 
 
+def _compare(root: Path, reference: Path) -> None:
+    """Prints the official numbers next to cospeech's, both protocols, with the worst difference."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    from genea2022_data import CONDITIONS
+
+    from cospeech.errors import InputFileError
+    from cospeech.metrics import evaluate_folders
+
+    ref = json.loads(reference.read_text())["sets"]
+    rows = [
+        ("AJ", "aj", "mean", "jerk (units/s^3)", "mean"),
+        ("AJ std", "aj", "std", "jerk (units/s^3)", "std"),
+        ("AA", "aa", "mean", "acceleration (units/s^2)", "mean"),
+        ("AA std", "aa", "std", "acceleration (units/s^2)", "std"),
+        ("HD vel", "hellinger_vel", None, "hellinger (speed)", "mean"),
+        ("HD acc", "hellinger_acc", None, "hellinger (acceleration)", "mean"),
+        ("CCA", "cca", "mean", "cca", "mean"),
+        ("CCA glob", "cca", "global", "cca (global)", "mean"),
+    ]
+    head = ("set", "metric", "official scripts", "genea2022", "rel diff", "default")
+    print("{:10s} {:9s} {:>20s} {:>20s} {:>8s} {:>10s}".format(*head))
+    worst = 0.0
+    for c in CONDITIONS:
+        genea = evaluate_folders(root / c, root / "natural", protocol="genea2022").metrics
+        try:
+            default = evaluate_folders(root / c, root / "natural").metrics
+        except InputFileError as exc:  # the 60-fps set: the default keeps the files' rates
+            print(f"{c}: default protocol: {exc}")
+            default = {}
+        for name, key, field, metric, stat in rows:
+            official = ref[c][key] if field is None else ref[c][key][field]
+            ours = getattr(genea[metric]["generated"], stat)
+            other = (
+                getattr(default[metric]["generated"], stat) if metric in default else float("nan")
+            )
+            rel = abs(ours - official) / abs(official)
+            worst = max(worst, rel)
+            print(f"{c:10s} {name:9s} {official:20.15g} {ours:20.15g} {rel:8.1e} {other:10.6g}")
+    print(f"worst relative difference: {worst:.2g}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="step", required=True)
@@ -173,9 +218,16 @@ def main() -> None:
     off.add_argument("--genea", type=Path, required=True)
     off.add_argument("--pymo", type=Path, required=True)
     off.add_argument("--out", type=Path, required=True)
+    cmp = sub.add_parser("compare")
+    cmp.add_argument("root", type=Path)
+    cmp.add_argument(
+        "--reference", type=Path, default=Path(__file__).parent / "genea2022_reference.json"
+    )
     args = parser.parse_args()
     if args.step == "files":
         _files(args.root)
+    elif args.step == "compare":
+        _compare(args.root, args.reference)
     else:
         _official(args.root, args.genea.resolve(), args.pymo.resolve(), args.out.resolve())
 
