@@ -204,8 +204,9 @@ def test_weights_only_is_not_an_option(capsys):
 # --- interrupted work --------------------------------------------------------------------------
 
 
-def test_ctrl_c_in_fit_saves_the_last_step_and_exits_130(tmp_path, cache):
-    args = [sys.executable, "-m", "cospeech.cli", "fit", "--config", "tiny"]
+def _stop_fit_midway(tmp_path: Path, cache: Path, signum: int, module: str) -> tuple[int, str]:
+    """Starts `fit` of the tiny recipe, sends ``signum`` once it trains; (exit code, stderr)."""
+    args = [sys.executable, "-m", module, "fit", "--config", "tiny"]
     args += ["--data.cache", str(cache), "--trainer.max_steps", "100000"]
     args += ["--trainer.default_root_dir", str(tmp_path), "--trainer.enable_progress_bar", "false"]
     proc = subprocess.Popen(args, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
@@ -213,9 +214,14 @@ def test_ctrl_c_in_fit_saves_the_last_step_and_exits_130(tmp_path, cache):
     while not list(tmp_path.glob("**/metrics.csv")) and time.monotonic() < deadline:
         time.sleep(0.5)  # the logger's file appears once training runs
     time.sleep(2)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signum)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
+    return proc.returncode, err
+
+
+def test_ctrl_c_in_fit_saves_the_last_step_and_exits_130(tmp_path, cache):
+    code, err = _stop_fit_midway(tmp_path, cache, signal.SIGINT, "cospeech.cli")
+    assert code == 130, err
     assert "Traceback" not in err and err.strip().splitlines()[-1] == "cospeech fit: interrupted"
     assert list(tmp_path.glob("**/last.ckpt"))
 
@@ -237,17 +243,8 @@ def test_ctrl_c_in_generate_says_interrupted(tmp_path, capsys, monkeypatch, smal
 
 def test_sigterm_in_fit_saves_the_last_step_and_exits_143(tmp_path, cache):
     # As `timeout -s TERM`, a scheduler or `docker stop` ends it: Lightning stops after the step.
-    args = [sys.executable, "-m", "cospeech", "fit", "--config", "tiny"]
-    args += ["--data.cache", str(cache), "--trainer.max_steps", "100000"]
-    args += ["--trainer.default_root_dir", str(tmp_path), "--trainer.enable_progress_bar", "false"]
-    proc = subprocess.Popen(args, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while not list(tmp_path.glob("**/metrics.csv")) and time.monotonic() < deadline:
-        time.sleep(0.5)
-    time.sleep(2)
-    proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 143, err
+    code, err = _stop_fit_midway(tmp_path, cache, signal.SIGTERM, "cospeech")
+    assert code == 143, err
     lines = err.strip().splitlines()
     assert "Traceback" not in err and lines[-1] == "cospeech fit: terminated (SIGTERM)"
     (saved,) = [x for x in lines if x.startswith("saved step ")]
