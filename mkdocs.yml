@@ -1,5 +1,6 @@
 site_name: cospeech
 site_description: Co-speech gesture generation from speech, transcript and speaker identity.
+site_url: https://cospeech.github.io/cospeech/
 repo_url: https://github.com/cospeech/cospeech
 strict: true
 theme:

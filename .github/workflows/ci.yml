@@ -53,3 +53,28 @@ jobs:
           uv pip list --python .venv
       - name: Tests
         run: .venv/bin/python -m pytest -q -m "not slow"
+
+  package:
+    # What a PyPI user gets: the wheel and the sdist pass `twine check --strict`, the sdist ships
+    # no partial test suite, and the wheel alone, in a fresh venv and an empty folder, runs the demo.
+    name: wheel and sdist
+    runs-on: ubuntu-latest
+    steps:
+      - uses: actions/checkout@v4
+      - uses: actions/setup-python@v5
+        with:
+          python-version: "3.12"
+      - name: Build and check
+        run: |
+          pip install build twine
+          python -m build
+          twine check --strict dist/*
+          ! tar tzf dist/*.tar.gz | grep -E '/(tests|examples|benchmarks|docs)/'
+      - name: The wheel alone runs the demo
+        run: |
+          python -m venv /tmp/user
+          /tmp/user/bin/pip install torch --index-url https://download.pytorch.org/whl/cpu
+          /tmp/user/bin/pip install dist/*.whl
+          mkdir /tmp/empty && cd /tmp/empty
+          /tmp/user/bin/python -m cospeech list recipes
+          /tmp/user/bin/cospeech demo

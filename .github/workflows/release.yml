@@ -21,6 +21,12 @@ jobs:
           pip install build twine
           python -m build
           twine check --strict dist/*
+      - name: The wheel alone, from an empty folder, runs the demo
+        run: |
+          python -m venv /tmp/user
+          /tmp/user/bin/pip install torch --index-url https://download.pytorch.org/whl/cpu
+          /tmp/user/bin/pip install dist/*.whl
+          mkdir /tmp/empty && cd /tmp/empty && /tmp/user/bin/cospeech demo
       - uses: actions/upload-artifact@v4
         with:
           name: dist

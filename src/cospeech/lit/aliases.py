@@ -7,6 +7,7 @@ dots by class name only. :func:`install_aliases` teaches it the registries' alia
 
 from __future__ import annotations
 
+import importlib
 import re
 from collections.abc import Callable
 from typing import Any
@@ -57,12 +58,15 @@ def install_aliases() -> None:
     subclass of the argument's type resolves to that class's dotted path; any other name goes
     on to jsonargparse as before.
     """
-    from jsonargparse import _from_config, _typehints
-
     _UNRESOLVED.clear()
-    for module in (_typehints, _from_config):
-        current = module.resolve_class_path_by_name
-        if not getattr(current, "cospeech_aliases", False):
+    # Private modules: each that holds the resolver is wrapped (_from_config imports it by name).
+    for name in ("_typehints", "_from_config"):
+        try:
+            module = importlib.import_module(f"jsonargparse.{name}")
+        except ImportError:
+            continue
+        current = getattr(module, "resolve_class_path_by_name", None)
+        if current is not None and not getattr(current, "cospeech_aliases", False):
             module.resolve_class_path_by_name = _alias_resolver(current)  # type: ignore[attr-defined]
 
 

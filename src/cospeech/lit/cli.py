@@ -151,7 +151,7 @@ class GestureCLI(LightningCLI):
         if isinstance(self.model, GestureModule):
             parser = self._parser(self.subcommand)
             config = self.config[self.subcommand] if self.subcommand else self.config
-            self.model.recipe = parser.dump(config, skip_check=True)
+            self.model.recipe = parser.dump(config, skip_validation=True)
         callbacks = self.trainer.callbacks  # type: ignore[attr-defined]
         if not any(isinstance(c, LastCheckpoint) for c in callbacks):
             callbacks.append(LastCheckpoint())
