@@ -198,7 +198,7 @@ def test_an_explicit_option_a_checkpoint_would_replace_is_an_error(
 
 def test_weights_only_is_not_an_option(capsys):
     assert cli.main(["validate", "--config", "tiny", "--weights_only", "false"]) == 2
-    assert "unrecognized arguments: --weights_only" in _one_line(capsys.readouterr().err)
+    assert "unrecognized arguments: --weights_only" in _one_line(capsys.readouterr().err).lower()
 
 
 # --- interrupted work --------------------------------------------------------------------------
