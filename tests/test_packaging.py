@@ -80,3 +80,13 @@ def test_every_extra_is_listed_with_what_it_adds():
     index = (ROOT / "docs" / "index.md").read_text(encoding="utf-8")
     for extra in extras:
         assert f"`{extra}`" in index, f"docs/index.md does not name the extra {extra}"
+
+
+def test_a_release_version_has_its_changelog_section():
+    version = META["Version"]
+    changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
+    assert "\n## [Unreleased]\n" in changelog
+    if ".dev" not in version:
+        section = rf"^## \[{re.escape(version)}\] - \d{{4}}-\d{{2}}-\d{{2}}$"
+        assert re.search(section, changelog, re.MULTILINE), f"CHANGELOG has no {version} section"
+        assert f"[{version}]: {REPO}/releases/tag/v{version}" in changelog
