@@ -24,6 +24,7 @@ nav:
   - Features: features.md
   - Data: data.md
   - Model: model.md
+  - Model families: families.md
   - Development: development.md
   - API reference: api.md
   - Changelog: changelog.md

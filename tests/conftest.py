@@ -26,14 +26,14 @@ def cache(corpus, tmp_path_factory) -> Path:
     return out
 
 
-def train_tiny(cache: Path, root: Path, steps: int) -> Path:
-    """Trains the tiny recipe for ``steps`` steps (seed 0); returns its last checkpoint."""
+def train_tiny(cache: Path, root: Path, steps: int, config: str = "tiny") -> Path:
+    """Trains a tiny recipe for ``steps`` steps (seed 0); returns its last checkpoint."""
     from cospeech.lit.cli import run_lightning_cli
 
     args = [
         "fit",
         "--config",
-        "tiny",
+        config,
         "--data.cache",
         str(cache),
         "--trainer.max_steps",
@@ -54,3 +54,9 @@ def tiny_checkpoint(cache, tmp_path_factory) -> Path:
 def small_checkpoint(cache, tmp_path_factory) -> Path:
     """The tiny recipe after 2 steps: a real checkpoint, cheap to make."""
     return train_tiny(cache, tmp_path_factory.mktemp("small"), 2)
+
+
+@pytest.fixture(scope="session")
+def flow_checkpoint(cache, tmp_path_factory) -> Path:
+    """The tiny_flow recipe after 2 steps."""
+    return train_tiny(cache, tmp_path_factory.mktemp("flow"), 2, "tiny_flow")

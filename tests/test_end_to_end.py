@@ -229,10 +229,11 @@ def test_wandb_logger_offline(cache, tmp_path, monkeypatch):
     assert list(run.glob("files/media/images/val/alignment_*.png"))
 
 
-def test_demo_end_to_end(tmp_path, capsys):
+@pytest.mark.parametrize("config", ["tiny", "tiny_flow"])
+def test_demo_end_to_end(tmp_path, capsys, config):
     from cospeech.demo import run_demo
 
-    result = run_demo(tmp_path / "demo", steps=4, progress=False, seconds=6.0)
+    result = run_demo(tmp_path / "demo", steps=4, progress=False, seconds=6.0, config=config)
     out = capsys.readouterr().out
     (bvh,) = result.generated
     assert abs(read_bvh(bvh).n_frames - 30 * 6.0) <= 1

@@ -10,6 +10,7 @@ from cospeech.features import FEATURES
 from cospeech.features.pipeline import FeaturePipeline, build_extractor
 from cospeech.losses import LOSSES
 from cospeech.models import NETWORKS, build_network
+from cospeech.models.flow import SOLVERS
 from cospeech.motion import REPRESENTATIONS
 from cospeech.nn.attention import ATTENTIONS
 from cospeech.parts import part_spec, plain
@@ -47,6 +48,11 @@ def test_every_representation(alias):
 def test_every_loss_term(alias):
     spec = round_trip(LOSSES, alias, weight=0.5, channels=(None, -3))
     assert spec["init_args"]["channels"] == [None, -3]  # tuples as lists: plain data
+
+
+@pytest.mark.parametrize("alias", SOLVERS.names())
+def test_every_ode_solver(alias):
+    round_trip(SOLVERS, alias)
 
 
 @pytest.mark.parametrize("alias", ATTENTIONS.names())
@@ -90,4 +96,17 @@ def test_the_networks_are_listed(capsys):
     from cospeech.cli import main
 
     assert main(["list", "network"]) == 0
-    assert capsys.readouterr().out == "network: tacotron2\n"
+    assert capsys.readouterr().out == "network: flow, tacotron2\n"
+    assert main(["list", "solver"]) == 0
+    assert capsys.readouterr().out == "solver: euler, midpoint\n"
+
+
+def test_the_home_page_shows_what_cospeech_list_prints(capsys):
+    from pathlib import Path
+
+    from cospeech.cli import main
+
+    page = (Path(__file__).parents[1] / "docs" / "index.md").read_text(encoding="utf-8")
+    shown = page.split("$ cospeech list\n", 1)[1].split("$ ", 1)[0]
+    assert main(["list"]) == 0
+    assert capsys.readouterr().out == shown

@@ -12,7 +12,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn, TextIO
 
 from cospeech import __version__
-from cospeech.errors import ConfigError, CospeechError, Terminated, UsageError
+from cospeech.errors import (
+    ConfigError,
+    CospeechError,
+    GenerationOptionError,
+    Terminated,
+    UsageError,
+)
 from cospeech.options import SEED, count, output_file, output_folder, real
 
 if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
@@ -38,6 +44,7 @@ def _registries() -> dict[str, object]:
     from cospeech.features import FEATURES
     from cospeech.losses import LOSSES
     from cospeech.models import NETWORKS
+    from cospeech.models.flow import SOLVERS
     from cospeech.motion.representations import REPRESENTATIONS
     from cospeech.nn.attention import ATTENTIONS
 
@@ -47,6 +54,7 @@ def _registries() -> dict[str, object]:
         "loss": LOSSES,
         "network": NETWORKS,
         "representation": REPRESENTATIONS,
+        "solver": SOLVERS,
     }
 
 
@@ -209,16 +217,22 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         output_folder(out, "-o/--out")
     else:
         output_file(out, "-o/--out")
-    generator = Generator.from_checkpoint(
-        args.checkpoint,
-        word_vectors=args.word_vectors,
-        device=device,
-        batch_size=args.batch_size,
-        prenet_dropout=False if args.no_dropout else None,
-        seed=args.seed,
-        **({"smoothing": None} if args.no_smoothing else {}),  # else the checkpoint's
-        quantize=args.quantize,
-    )
+    options = {name: getattr(args, name) for name in _FLOW_OPTIONS}
+    try:
+        generator = Generator.from_checkpoint(
+            args.checkpoint,
+            word_vectors=args.word_vectors,
+            device=device,
+            batch_size=args.batch_size,
+            prenet_dropout=False if args.no_dropout else None,
+            seed=args.seed,
+            **({"smoothing": None} if args.no_smoothing else {}),  # else the checkpoint's
+            quantize=args.quantize,
+            options={k: v for k, v in options.items() if v is not None},
+        )
+    except GenerationOptionError as exc:
+        flag = "--no-dropout" if exc.option == "prenet_dropout" else _flag(exc.option)
+        raise UsageError(f"{flag}: {exc}") from exc
     _check_speakers(args, generator.n_speakers)
     who = _speaker_note(args)
     if folder:
@@ -231,6 +245,14 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     motion.to_bvh(out)
     print(f"wrote {out}: {motion.n_frames} frames ({motion.duration:.2f} s); {who}")
     return 0
+
+
+# The flow family's generation options, as `cospeech generate` flags.
+_FLOW_OPTIONS = ("steps", "solver", "guidance", "window", "overlap")
+
+
+def _flag(option: str) -> str:
+    return "--" + option.replace("_", "-")
 
 
 def _check_speakers(args: argparse.Namespace, n_speakers: int | None) -> None:
@@ -438,7 +460,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from cospeech.demo import run_demo
 
     output_folder(args.out, "--out")
-    run_demo(args.out, steps=args.steps, progress=not args.quiet)
+    run_demo(args.out, steps=args.steps, progress=not args.quiet, config=args.config)
     return 0
 
 
@@ -464,10 +486,15 @@ def build_parser() -> argparse.ArgumentParser:
         "demo",
         help="train the tiny recipe on a synthetic corpus and generate BVH (no data needed)",
         description="The built-in default job: writes a small synthetic corpus, preprocesses "
-        "it, trains the tiny recipe on the CPU for a few minutes, generates BVH for a held-out "
+        "it, trains the tiny recipe (or --config) on the CPU for a few minutes, generates BVH for a held-out "
         "clip and compares the held-out error with the mean pose's.",
     )
     p.add_argument("--out", default="cospeech-demo", help="output folder (default: %(default)s)")
+    p.add_argument(
+        "--config",
+        default="tiny",
+        help="the recipe trained (default: %(default)s; tiny_flow: the flow family)",
+    )
     p.add_argument(
         "--steps", type=count(1, 10**7), default=None, help="training steps (default: the recipe's)"
     )
@@ -515,9 +542,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--word-vectors", help="the .vec/.bin file, if the checkpoint only names it")
     p.add_argument("--device", default="cpu", help="torch device (default: %(default)s)")
     p.add_argument("--batch-size", type=count(1, 4096), default=16, help="clips decoded together")
-    p.add_argument("--seed", type=SEED, default=0, help="seed of the inference-time dropout")
+    p.add_argument(
+        "--seed", type=SEED, default=0, help="seed of generation (dropout; the flow's noise)"
+    )
     p.add_argument(
         "--no-dropout", action="store_true", help="turn the prenets' inference dropout off"
+    )
+    flow = p.add_argument_group("flow family", "sampling options (default: the network's)")
+    flow.add_argument("--steps", type=count(1, 10**5), help="ODE solver steps (10)")
+    flow.add_argument("--solver", help="ODE solver: euler (default), midpoint, or your own")
+    flow.add_argument(
+        "--guidance", type=real(-1e3, 1e3), help="classifier-free guidance scale (1: none)"
+    )
+    flow.add_argument(
+        "--window", type=count(2, 10**7), help="frames per window (default: one pass)"
+    )
+    flow.add_argument(
+        "--overlap", type=count(1, 10**5), help="frames a window continues (seed_frames)"
     )
     p.add_argument(
         "--no-smoothing",

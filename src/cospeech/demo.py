@@ -70,8 +70,18 @@ def run_demo(
     steps: int | None = None,
     progress: bool = True,
     seconds: float = 20.0,
+    config: str = "tiny",
 ) -> DemoResult:
-    """Runs the demo into ``out`` and prints a summary; returns what it did."""
+    """Runs the demo into ``out`` and prints a summary; returns what it did.
+
+    Args:
+        out: The output folder.
+        steps: Training steps (default: the recipe's).
+        progress: Show progress bars.
+        seconds: Length of each synthetic clip.
+        config: The recipe trained (a packaged name, ``tiny`` or ``tiny_flow``, or a YAML file
+            with the same features).
+    """
     from cospeech.lit.cli import run_lightning_cli
 
     start = time.perf_counter()
@@ -82,7 +92,7 @@ def run_demo(
     args = [
         "fit",
         "--config",
-        "tiny",
+        config,
         "--data.root",
         str(corpus),
         "--data.cache",
@@ -131,7 +141,7 @@ def _report(r: DemoResult) -> None:
     for path in r.generated:
         print(f"  generated   {path}")
     print(
-        f"  held-out    free-running joint MSE {r.model_error:.5f} vs the mean pose's "
+        f"  held-out    generated joint MSE {r.model_error:.5f} vs the mean pose's "
         f"{r.mean_pose_error:.5f} ({ratio:.2f}x, {verdict} the mean pose)"
     )
     if r.generated:

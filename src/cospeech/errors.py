@@ -26,6 +26,19 @@ class ConfigError(CospeechError, ValueError):
     """A recipe, config entry or registry name is invalid."""
 
 
+class GenerationOptionError(ConfigError):
+    """A generation option the network's family does not take.
+
+    Args:
+        message: What is wrong, naming the family's options.
+        option: The option's name (``steps``, ``prenet_dropout``, ...).
+    """
+
+    def __init__(self, message: str, option: str) -> None:
+        super().__init__(message)
+        self.option = option
+
+
 class UsageError(ConfigError):
     """A command-line option has a value it cannot take; the command exits with status 2.
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -41,11 +41,9 @@ from cospeech.data.datamodule import collate_clips
 from cospeech.data.genea2023 import DyadicEntry, open_dataset
 from cospeech.errors import CheckpointError, ConfigError, CospeechError, GenerationError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
-from cospeech.models import Tacotron2Gesture, build_network
+from cospeech.models import GestureNetwork, build_network
 from cospeech.motion import Motion, MotionRepresentation
 from cospeech.motion.postprocess import savgol_smooth
-from cospeech.nn.fused import InferenceCell
-from cospeech.nn.quantize import quantize as quantize_model
 from cospeech.plugins import load_entry_points
 from cospeech.registry import registered_only
 
@@ -148,10 +146,10 @@ def decode_output(
 
 
 class Generator:
-    """Generates motion for speech with a trained :class:`Tacotron2Gesture`.
+    """Generates motion for speech with a trained network of any family.
 
     Args:
-        model: The network (put in eval mode).
+        model: The network, a :class:`~cospeech.models.GestureNetwork` (put in eval mode).
         pipeline: The feature pipeline it was trained with.
         stats: The training set's feature statistics.
         representation: The fitted motion representation (decodes to its skeleton).
@@ -160,19 +158,22 @@ class Generator:
         motion_std: ``(C,)`` the matching standard deviation, or None.
         smoothing: Savitzky-Golay ``(window, order)`` applied to the output, or None (the
             preset: 9, 3, as the seed).
-        prenet_dropout: None for the model's default (the seed's: on at inference); False for
-            deterministic output.
-        seed: Seed of the inference dropout, so that a call gives the same motion every time.
+        prenet_dropout: Tacotron2 only: None for the model's default (the seed's: on at
+            inference); False for deterministic output.
+        seed: Seed of generation's random draws (Tacotron2: the inference dropout; flow: the
+            noise), so that a call gives the same motion every time.
         device: Where the network runs.
         batch_size: Clips decoded together by :meth:`generate_many`.
         sample_rate: Audio rate the features were computed at (audio is resampled to it).
         quantize: ``"int8"`` for int8 dynamic quantisation of the decoder's linear layers and
-            cells (CPU only; faster, with a small deviation from fp32), or None.
+            cells (Tacotron2, CPU only; faster, with a small deviation from fp32), or None.
+        options: The family's generation options (flow: ``steps``, ``solver``, ``guidance``,
+            ``window``, ``overlap``; see ``generation_options()`` of the network's class).
     """
 
     def __init__(
         self,
-        model: Tacotron2Gesture,
+        model: GestureNetwork,
         pipeline: FeaturePipeline,
         stats: FeatureStats,
         representation: MotionRepresentation,
@@ -185,13 +186,14 @@ class Generator:
         batch_size: int = 16,
         sample_rate: int = SAMPLE_RATE,
         quantize: str | None = None,
+        options: Mapping[str, Any] | None = None,
     ) -> None:
         self.sample_rate = sample_rate
         self.device = torch_device(device)
         if quantize is not None:
             if self.device.type != "cpu":
                 raise ValueError(f"quantize={quantize!r} runs on the CPU only, not {device}")
-            model = quantize_model(model, quantize)
+            model = model.quantized(quantize)
         self.model = model.eval().to(self.device)
         self.pipeline = pipeline
         self.stats = stats
@@ -199,13 +201,16 @@ class Generator:
         self.motion_mean = None if motion_mean is None else np.asarray(motion_mean, np.float64)
         self.motion_std = None if motion_std is None else np.asarray(motion_std, np.float64)
         self.smoothing = smoothing
-        self.prenet_dropout = prenet_dropout
+        given = dict(options or {})
+        if prenet_dropout is not None:
+            given["prenet_dropout"] = prenet_dropout
+        self.options = model.check_generation_options(given)
         self.seed = seed
         self.batch_size = batch_size
-        # The decoder's fused cells by batch size, built once: building them copies the cells'
-        # weights, 45-60 ms a call at the preset's size (a third of generating a 1-s clip).
-        self._cells: dict[int, tuple[InferenceCell, InferenceCell] | None] = {}
-        channels = model.decoder.out_dim
+        # What the network builds per batch size, built once (Tacotron2: its fused cells, whose
+        # copy of the weights takes 45-60 ms at the preset's size, a third of a 1-s clip).
+        self._caches: dict[int, Any] = {}
+        channels = model.out_dim
         if representation.dim != channels:
             raise CheckpointError(
                 f"the representation has {representation.dim} channels, the model {channels}"
@@ -274,7 +279,7 @@ class Generator:
         representation = bundle_representation(bundle, source)
         mean = std = None
         if hparams.get("normalize_motion"):
-            channels = model.decoder.out_dim
+            channels = model.out_dim
             mean = finite_vector(
                 state.get("motion_mean"), channels, "state_dict.motion_mean", source
             )
@@ -367,18 +372,18 @@ class Generator:
         """Motion for many clips, decoded ``batch_size`` at a time in one padded batch."""
         return [motion for _, motion in self.iter_generate(list(items), progress)]
 
-    def cells(self, batch_size: int) -> tuple[InferenceCell, InferenceCell] | None:
-        """The decoder's inference cells for batches of ``batch_size``, built on first use.
+    def cache(self, batch_size: int) -> Any:
+        """The network's generation cache for batches of ``batch_size``, built on first use.
 
-        The generator's model does not change, so the copy of the weights stays valid; a
-        folder's batches come in at most two sizes (full ones and the last).
+        The generator's model does not change, so the cache stays valid; a folder's batches
+        come in at most two sizes (full ones and the last).
         """
-        if batch_size not in self._cells:
-            if len(self._cells) >= 2:
-                self._cells.pop(next(iter(self._cells)))
+        if batch_size not in self._caches:
+            if len(self._caches) >= 2:
+                self._caches.pop(next(iter(self._caches)))
             with torch.no_grad():
-                self._cells[batch_size] = self.model.decoder.inference_cells(batch_size)
-        return self._cells[batch_size]
+                self._caches[batch_size] = self.model.generation_cache(batch_size)
+        return self._caches[batch_size]
 
     def iter_generate(
         self, items: Sequence[GenerationInput], progress: bool = False
@@ -397,10 +402,10 @@ class Generator:
             out = self.model.generate(
                 batch.features.to(self.device),
                 batch.lengths.to(self.device),
-                prenet_dropout=self.prenet_dropout,
                 seed=self.seed,
                 keep_alignments=False,
-                cells=self.cells(len(chunk)),
+                cache=self.cache(len(chunk)),
+                **self.options,
             )
             values = out.postnet.float().cpu().numpy()
             for k, (item, clip) in enumerate(chunk):

@@ -13,8 +13,8 @@ from torch import Tensor, nn
 from cospeech.bundle import BUNDLE_KEY
 from cospeech.data.datamodule import GestureBatch
 from cospeech.errors import ConfigError, TrainingError
-from cospeech.losses import LossTerm, WeightedSum, preset_loss
-from cospeech.models import GestureOutput, Tacotron2Gesture, build_network
+from cospeech.losses import LossTerm, WeightedSum
+from cospeech.models import GestureNetwork, GestureOutput, build_network
 from cospeech.options import check_range
 from cospeech.parts import part_spec
 from cospeech.seeding import base_seed, global_batch, keyed_seed
@@ -23,7 +23,7 @@ __all__ = ["GestureModule", "adam"]
 
 
 class GestureModule(lightning.LightningModule):
-    """Trains a :class:`~cospeech.models.Tacotron2Gesture` with teacher forcing.
+    """Trains a network of any family (:class:`~cospeech.models.GestureNetwork`).
 
     Every argument is plain data, saved as hyper-parameters, so a checkpoint rebuilds the module.
     When fitted with a :class:`~cospeech.data.GestureDataModule`, the module also takes the
@@ -32,15 +32,18 @@ class GestureModule(lightning.LightningModule):
     :class:`~cospeech.Generator` needs the checkpoint alone.
 
     Args:
-        network: The network: a :class:`Tacotron2Gesture` (or subclass), or its ``{class_path,
-            init_args}`` spec; default the preset's.
+        network: The network: a :class:`~cospeech.models.GestureNetwork` of any family
+            (``tacotron2``, ``flow``, or your own), or its ``{class_path, init_args}`` spec;
+            default the preset's Tacotron2.
         loss: Named :class:`~cospeech.losses.LossTerm` objects or specs of the ``WeightedSum``;
-            default the preset's (eqs. 6-8) with ``root_channels`` root-translation channels.
+            default the family's (:meth:`~cospeech.models.GestureNetwork.default_loss`: for
+            Tacotron2 the preset's eqs. 6-8) with ``root_channels`` root-translation channels.
         root_channels: Root translation channels at the end of the motion (3 full body, 0 upper
             body), for the default loss.
         lr: Adam learning rate (1e-4).
         weight_decay: Adam weight decay (1e-6).
-        teacher_forcing: Probability of feeding the target frame (1: always, as the seed).
+        teacher_forcing: Probability of feeding the target frame (1: always, as the seed);
+            autoregressive families only (others refuse anything but 1).
         nonfinite: What a non-finite training loss does: ``"raise"`` stops training with a
             :class:`~cospeech.errors.TrainingError` naming the step and the batch's clips,
             before the weights are touched; ``"skip"`` leaves the batch out with a warning.
@@ -60,7 +63,7 @@ class GestureModule(lightning.LightningModule):
     def __init__(
         self,
         # Typed with the parts' classes for LightningCLI; specs are taken too (checkpoints).
-        network: Tacotron2Gesture | None = None,
+        network: GestureNetwork | None = None,
         loss: dict[str, LossTerm] | None = None,
         root_channels: int = 3,
         lr: float = 1e-4,
@@ -86,15 +89,17 @@ class GestureModule(lightning.LightningModule):
             smoothing = (int(window), int(order))
         self.nonfinite = nonfinite
         given: Any = network
-        self.model: Tacotron2Gesture = (
-            given if isinstance(given, Tacotron2Gesture) else build_network(given)
+        self.model: GestureNetwork = (
+            given if isinstance(given, GestureNetwork) else build_network(given)
         )
-        out_dim = self.model.decoder.out_dim
+        out_dim = self.model.out_dim
         self.normalize_motion = normalize_motion
         self.register_buffer("motion_mean", torch.zeros(out_dim))
         self.register_buffer("motion_std", torch.ones(out_dim))
         self.register_buffer("has_motion_stats", torch.tensor(False))
-        self.loss = WeightedSum(loss) if loss is not None else preset_loss(root_channels)
+        self.loss = (
+            WeightedSum(loss) if loss is not None else self.model.default_loss(root_channels)
+        )
         # The parts as their specs, so a checkpoint holds plain data and rebuilds the module
         # (LightningCLI would otherwise save its own config, and a Python caller the objects).
         terms = self.loss.terms.items()
@@ -139,7 +144,7 @@ class GestureModule(lightning.LightningModule):
         expected = {"in_dim": datamodule.feature_dim}
         if datamodule.has_motion:
             expected["out_dim"] = datamodule.motion_dim
-        actual = {"in_dim": self.model.encoder.in_dim, "out_dim": self.model.decoder.out_dim}
+        actual = {"in_dim": self.model.in_dim, "out_dim": self.model.out_dim}
         for name, value in expected.items():
             if actual[name] != value:
                 raise ConfigError(

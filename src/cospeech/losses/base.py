@@ -9,6 +9,7 @@ import torch
 from torch import Tensor, nn
 
 from cospeech.nn.attention.base import length_mask
+from cospeech.nn.output import GestureOutput
 from cospeech.parts import Part
 from cospeech.registry import Registry
 
@@ -49,6 +50,13 @@ class LossTerm(Part, nn.Module, ABC):
         """``(B, T, C)`` prediction and target, ``(B,)`` lengths -> scalar (unweighted)."""
         valid = length_mask(lengths, prediction.shape[1])
         return self.compute(prediction[..., self.channels], target[..., self.channels], valid)
+
+    def of(self, output: GestureOutput, target: Tensor, lengths: Tensor) -> Tensor:
+        """The term on a network's output: summed over the outputs it names (unweighted).
+
+        A term that looks at something else of the output (a flow's velocities) overrides it.
+        """
+        return torch.stack([self(getattr(output, o), target, lengths) for o in self.outputs]).sum()
 
     @abstractmethod
     def compute(self, prediction: Tensor, target: Tensor, valid: Tensor) -> Tensor:

@@ -10,7 +10,7 @@ from torch import Tensor, nn
 
 from cospeech.config import instantiate
 from cospeech.losses.base import LOSSES, LossTerm
-from cospeech.models.tacotron2_gesture import GestureOutput
+from cospeech.nn.output import GestureOutput
 
 __all__ = ["WeightedSum", "preset_loss"]
 
@@ -41,8 +41,7 @@ class WeightedSum(nn.Module):
         parts: dict[str, Tensor] = {}
         for name, term in self.terms.items():
             assert isinstance(term, LossTerm)
-            values = [term(getattr(output, o), target, lengths) for o in term.outputs]
-            parts[name] = term.weight * torch.stack(values).sum()
+            parts[name] = term.weight * term.of(output, target, lengths)
         total = torch.stack(list(parts.values())).sum()
         return total, parts
 

@@ -1,10 +1,19 @@
-"""Models: pure ``nn.Module`` compositions of the parts (never importing Lightning)."""
+"""Models: network families as pure ``nn.Module`` compositions of the parts (no Lightning).
 
-from cospeech.models.tacotron2_gesture import (
-    NETWORKS,
-    GestureOutput,
-    Tacotron2Gesture,
-    build_network,
-)
+Every family implements :class:`GestureNetwork` (:mod:`cospeech.models.base`) and is picked by
+``class_path``: ``tacotron2`` (the preset) or ``flow``.
+"""
 
-__all__ = ["NETWORKS", "GestureOutput", "Tacotron2Gesture", "build_network"]
+from cospeech.models.base import NETWORKS, GestureNetwork, build_network
+from cospeech.models.flow import FlowGesture
+from cospeech.models.tacotron2_gesture import Tacotron2Gesture
+from cospeech.nn.output import GestureOutput
+
+__all__ = [
+    "NETWORKS",
+    "FlowGesture",
+    "GestureNetwork",
+    "GestureOutput",
+    "Tacotron2Gesture",
+    "build_network",
+]

@@ -3,39 +3,28 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import torch
-from torch import Tensor, nn
+from torch import Tensor
 
-from cospeech.config import instantiate, to_container
+from cospeech.config import instantiate
 from cospeech.errors import ConfigError
+from cospeech.models.base import NETWORKS, GestureNetwork
 from cospeech.nn.attention import ATTENTIONS, Attention, LocalityConstrainedAttention, length_mask
 from cospeech.nn.fused import InferenceCell
+from cospeech.nn.output import GestureOutput
 from cospeech.nn.tacotron2 import Decoder, Encoder, Postnet
-from cospeech.parts import Part, part_spec
-from cospeech.registry import Registry
+from cospeech.parts import part_spec
 
-__all__ = ["NETWORKS", "GestureOutput", "Tacotron2Gesture", "build_network"]
+if TYPE_CHECKING:
+    from cospeech.losses import WeightedSum
 
-
-@dataclass
-class GestureOutput:
-    """What the model returns, channels-last.
-
-    Args:
-        decoder: ``(B, T, C)`` decoder output, zero past each length.
-        postnet: ``(B, T, C)`` decoder output plus the postnet's correction, zero past each length.
-        alignments: ``(B, T_out, T_in)`` attention weights, or None when not kept.
-    """
-
-    decoder: Tensor
-    postnet: Tensor
-    alignments: Tensor | None
+__all__ = ["Tacotron2Gesture"]
 
 
-class Tacotron2Gesture(Part, nn.Module):
+@NETWORKS.register("tacotron2")
+class Tacotron2Gesture(GestureNetwork):
     """The seed's Tacotron2 gesture model with a swappable attention.
 
     Args:
@@ -60,6 +49,7 @@ class Tacotron2Gesture(Part, nn.Module):
             (True); False makes generation deterministic.
     """
 
+    generation_option_names = ("prenet_dropout",)
     # Subclasses swap these (see models/reference.py for the seed's padded-batch behaviour).
     encoder_class: type[Encoder] = Encoder
     decoder_class: type[Decoder] = Decoder
@@ -123,6 +113,23 @@ class Tacotron2Gesture(Part, nn.Module):
             out_dim, postnet_channels, postnet_convolutions, postnet_kernel
         )
         self.inference_prenet_dropout = inference_prenet_dropout
+        self.in_dim, self.out_dim = in_dim, out_dim
+
+    def default_loss(self, root_channels: int) -> WeightedSum:
+        """The paper's loss (eqs. 6-8): see :func:`~cospeech.losses.preset_loss`."""
+        from cospeech.losses import preset_loss
+
+        return preset_loss(root_channels)
+
+    def generation_cache(self, batch_size: int) -> tuple[InferenceCell, InferenceCell] | None:
+        """The decoder's inference cells for this batch size (copies of the cells' weights)."""
+        return self.decoder.inference_cells(batch_size)
+
+    def quantized(self, mode: str) -> Tacotron2Gesture:
+        """A copy with int8 dynamically quantised decoder layers and cells (CPU)."""
+        from cospeech.nn.quantize import quantize
+
+        return quantize(self, mode)
 
     def _run(
         self,
@@ -188,6 +195,8 @@ class Tacotron2Gesture(Part, nn.Module):
         seed: int | None = None,
         keep_alignments: bool = True,
         cells: tuple[InferenceCell, InferenceCell] | None = None,
+        cache: tuple[InferenceCell, InferenceCell] | None = None,
+        **options: Any,
     ) -> GestureOutput:
         """Free-running generation for a padded batch, one output frame per input frame.
 
@@ -202,7 +211,11 @@ class Tacotron2Gesture(Part, nn.Module):
             cells: The decoder's cells from ``decoder.inference_cells(B)``, built once for
                 many calls (default: built for this one; see
                 :meth:`~cospeech.nn.tacotron2.Decoder.forward`).
+            cache: The same, as :meth:`generation_cache` gives it (the protocol's name).
+            **options: None: this family's only option is ``prenet_dropout``.
         """
+        self.check_generation_options(options)
+        cells = cache if cells is None else cells
         if lengths is None:
             lengths = torch.full(
                 (inputs.shape[0],), inputs.shape[1], dtype=torch.long, device=inputs.device
@@ -212,24 +225,3 @@ class Tacotron2Gesture(Part, nn.Module):
         if seed is not None:
             generator = torch.Generator(device=inputs.device).manual_seed(seed)
         return self._run(inputs, lengths, None, dropout, 1.0, generator, keep_alignments, cells)
-
-
-NETWORKS: Registry[Tacotron2Gesture] = Registry("network", Tacotron2Gesture)
-NETWORKS.register("tacotron2")(Tacotron2Gesture)
-
-
-def build_network(spec: Any, field: str = "network") -> Tacotron2Gesture:
-    """The network of a ``{class_path, init_args}`` spec (None: the preset's).
-
-    A mapping without ``class_path`` is taken as the arguments of :class:`Tacotron2Gesture`
-    (what checkpoints written before the network was a typed part hold).
-
-    Raises:
-        ConfigError: Naming ``field`` if the spec is malformed or the class rejects it.
-    """
-    spec = to_container(spec)
-    if spec is None:
-        spec = {"class_path": "tacotron2"}
-    elif isinstance(spec, dict) and "class_path" not in spec:
-        spec = {"class_path": "tacotron2", "init_args": spec}
-    return instantiate(spec, NETWORKS, field=field)

@@ -1,0 +1,160 @@
+"""The model protocol: what training, generation and checkpoints ask of every network family.
+
+A family is a subclass of :class:`GestureNetwork` registered in ``NETWORKS`` and picked by
+``class_path`` like any part (``tacotron2``, ``flow``). Training calls :meth:`~GestureNetwork.
+forward` (one differentiable pass over a padded batch, targets known) and takes the family's
+:meth:`~GestureNetwork.default_loss`; generation calls :meth:`~GestureNetwork.generate` with
+the options the family names in ``generation_options``, reusing what
+:meth:`~GestureNetwork.generation_cache` builds per batch size; a checkpoint stores the
+network's spec (its ``class_path`` and arguments, :func:`~cospeech.parts.part_spec`) and its
+``state_dict``, nothing else of it.
+"""
+
+from __future__ import annotations
+
+import inspect
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import torch
+from torch import Tensor, nn
+
+from cospeech.config import instantiate, to_container
+from cospeech.errors import ConfigError, GenerationOptionError
+from cospeech.nn.output import GestureOutput
+from cospeech.parts import Part
+from cospeech.registry import Registry
+
+if TYPE_CHECKING:
+    from cospeech.losses import WeightedSum
+
+__all__ = ["NETWORKS", "GestureNetwork", "build_network"]
+
+
+class GestureNetwork(Part, nn.Module, ABC):
+    """A network family: speech features ``(B, T, in_dim)`` in, motion ``(B, T, out_dim)`` out.
+
+    One output frame per input frame. Subclasses set ``in_dim`` and ``out_dim`` and implement
+    :meth:`forward`, :meth:`generate` and :meth:`default_loss`.
+    """
+
+    in_dim: int
+    out_dim: int
+    #: Names of the keyword arguments of :meth:`generate` beyond the common ones that
+    #: generation may set (``cospeech generate`` options, ``Generator(options=...)``).
+    generation_option_names: ClassVar[tuple[str, ...]] = ()
+
+    @abstractmethod
+    def forward(
+        self,
+        inputs: Tensor,
+        lengths: Tensor,
+        targets: Tensor,
+        teacher_forcing: float = 1.0,
+        generator: torch.Generator | None = None,
+    ) -> GestureOutput:
+        """The training pass, differentiable, on a padded batch.
+
+        Args:
+            inputs: ``(B, T, in_dim)`` features.
+            lengths: ``(B,)`` valid frames.
+            targets: ``(B, T, out_dim)`` motion, in the space the network predicts.
+            teacher_forcing: Probability of feeding target frames back (autoregressive
+                families; others refuse anything but 1).
+            generator: Random source of the pass (default: torch's global one).
+        """
+
+    @abstractmethod
+    def generate(
+        self,
+        inputs: Tensor,
+        lengths: Tensor | None = None,
+        *,
+        seed: int | None = None,
+        keep_alignments: bool = True,
+        cache: Any = None,
+        **options: Any,
+    ) -> GestureOutput:
+        """Motion for a padded batch, without targets.
+
+        Args:
+            inputs: ``(B, T, in_dim)`` features.
+            lengths: ``(B,)`` valid frames (default: all ``T``).
+            seed: Seed of the generation's random draws, for reproducible output.
+            keep_alignments: Return attention weights where the family has them.
+            cache: What :meth:`generation_cache` built for this batch size, or None.
+            **options: The family's own, named in ``generation_option_names``.
+        """
+
+    @abstractmethod
+    def default_loss(self, root_channels: int) -> WeightedSum:
+        """The training loss when the recipe names none.
+
+        Args:
+            root_channels: Root translation channels at the end of the motion (3 full body,
+                0 upper body).
+        """
+
+    def generation_cache(self, batch_size: int) -> Any:
+        """Built once per batch size and passed to every :meth:`generate` call (default: none).
+
+        Valid while the weights do not change.
+        """
+        return None
+
+    def quantized(self, mode: str) -> GestureNetwork:
+        """This network with quantised layers for faster CPU generation (``"int8"``).
+
+        Raises:
+            ConfigError: The family has no quantised execution.
+        """
+        raise ConfigError(f"quantize={mode!r}: the {self.family()} family has no quantised form")
+
+    @classmethod
+    def family(cls) -> str:
+        """The family's registered name (the class name where it has none)."""
+        return NETWORKS.alias_of(cls) or cls.__name__
+
+    @classmethod
+    def generation_options(cls) -> dict[str, Any]:
+        """The generation options and their defaults, from :meth:`generate`'s signature."""
+        parameters = inspect.signature(cls.generate).parameters
+        return {name: parameters[name].default for name in cls.generation_option_names}
+
+    def check_generation_options(self, options: Mapping[str, Any]) -> dict[str, Any]:
+        """``options`` if :meth:`generate` takes them all (a family may check values too).
+
+        Raises:
+            GenerationOptionError: Naming the first it does not take, and those it does.
+        """
+        known = self.generation_options()
+        for name in options:
+            if name not in known:
+                takes = ", ".join(known) or "none"
+                raise GenerationOptionError(
+                    f"generation option {name!r}: the {self.family()} family does not take it "
+                    f"(its options: {takes})",
+                    name,
+                )
+        return dict(options)
+
+
+NETWORKS: Registry[GestureNetwork] = Registry("network", GestureNetwork)
+
+
+def build_network(spec: Any, field: str = "network") -> GestureNetwork:
+    """The network of a ``{class_path, init_args}`` spec (None: the preset's Tacotron2).
+
+    A mapping without ``class_path`` is taken as the arguments of the Tacotron2 network (what
+    checkpoints written before the network was a typed part hold).
+
+    Raises:
+        ConfigError: Naming ``field`` if the spec is malformed or the class rejects it.
+    """
+    spec = to_container(spec)
+    if spec is None:
+        spec = {"class_path": "tacotron2"}
+    elif isinstance(spec, dict) and "class_path" not in spec:
+        spec = {"class_path": "tacotron2", "init_args": spec}
+    return instantiate(spec, NETWORKS, field=field)
