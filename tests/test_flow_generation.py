@@ -48,7 +48,7 @@ def test_a_flow_checkpoint_generates_seeded_motion(flow_checkpoint, clip):
 def test_options_a_family_does_not_take_are_refused(flow_checkpoint, small_checkpoint):
     with pytest.raises(GenerationOptionError, match="the flow family does not take it"):
         Generator.from_checkpoint(flow_checkpoint, prenet_dropout=False)
-    with pytest.raises(GenerationOptionError, match="overlap: expected 1 to .* seed_frames"):
+    with pytest.raises(GenerationOptionError, match=r"overlap: expected 1 to .* seed_frames"):
         Generator.from_checkpoint(flow_checkpoint, options={"overlap": 10_000})
     with pytest.raises(GenerationOptionError, match="the tacotron2 family does not take it"):
         Generator.from_checkpoint(small_checkpoint, options={"guidance": 2.0})

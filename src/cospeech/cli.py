@@ -486,8 +486,8 @@ def build_parser() -> argparse.ArgumentParser:
         "demo",
         help="train the tiny recipe on a synthetic corpus and generate BVH (no data needed)",
         description="The built-in default job: writes a small synthetic corpus, preprocesses "
-        "it, trains the tiny recipe (or --config) on the CPU for a few minutes, generates BVH for a held-out "
-        "clip and compares the held-out error with the mean pose's.",
+        "it, trains the tiny recipe (or --config) on the CPU for a few minutes, generates BVH "
+        "for a held-out clip and compares the held-out error with the mean pose's.",
     )
     p.add_argument("--out", default="cospeech-demo", help="output folder (default: %(default)s)")
     p.add_argument(

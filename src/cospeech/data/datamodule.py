@@ -246,6 +246,8 @@ class GestureDataModule(lightning.LightningDataModule):
         """Preprocesses ``root`` into the cache (once per node; a rerun only checks)."""
         if self.root is None:
             return
+        # Its bar shows when the trainer's does (`--trainer.enable_progress_bar false`: neither).
+        trainer = self.trainer
         summary = preprocess(
             self.root,
             self.cache,
@@ -253,6 +255,7 @@ class GestureDataModule(lightning.LightningDataModule):
             word_vectors=self.word_vectors,
             train_splits=self.stats_splits,
             workers=self.preprocess_workers,
+            progress=trainer is None or trainer.progress_bar_callback is not None,
         )
         if summary.written or summary.failed or summary.problems:
             print(summary)
