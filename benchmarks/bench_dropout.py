@@ -1,4 +1,4 @@
-"""Dropout at a training step's shapes: ``cospeech.nn.dropout`` against ``F.dropout``, in one run.
+"""Dropout at a training step's shapes: ``cospeech.execution.dropout`` against ``F.dropout``.
 
     python benchmarks/bench_dropout.py [--rounds 7]
 
@@ -20,7 +20,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor
 
-from cospeech.nn.dropout import dropout, uniform_draws_bernoulli
+from cospeech.execution.dropout import dropout, uniform_draws_bernoulli
 
 # (name, shape, p, calls per training step of the preset at batch 16 x 300 frames)
 SHAPES = [

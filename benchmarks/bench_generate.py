@@ -22,8 +22,8 @@ import torch
 from seedway import best_seconds, interleaved, seed_way, timed_generate
 from torch import Tensor
 
+from cospeech.execution.quantize import quantize
 from cospeech.models import Tacotron2Gesture
-from cospeech.nn.quantize import quantize
 
 FPS = 30
 

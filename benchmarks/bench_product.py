@@ -5,7 +5,7 @@
 For the preset's cell weights (``[W_ih | W_hh]``: 4096 x 2560 for the decoder cell, 4096 x
 1792 for the attention cell at inference) and the row counts generation and training bring
 (1, 16, 40), the time of ``x W^T + b`` per call: ``F.linear`` on the weight as nn.Linear holds
-it (the baseline) and each layout of ``cospeech.nn.product.FixedProduct``, with the largest
+it (the baseline) and each layout of ``cospeech.execution.product.FixedProduct``, with the largest
 deviation from a float64 product. Layouts are timed in turn, round after round, so that the
 shared machine's drift falls on all of them alike; the best round counts.
 """
@@ -21,7 +21,7 @@ from functools import partial
 import torch
 from torch import Tensor
 
-from cospeech.nn.product import KINDS, FixedProduct, onednn_available
+from cospeech.execution.product import KINDS, FixedProduct, onednn_available
 
 
 def per_call(f: Callable[[], Tensor], calls: int) -> float:

@@ -16,11 +16,11 @@ from typing import Any, TypeVar
 import torch
 from torch import Tensor
 
+from cospeech.execution.deferred import DeferredLSTMCell
+from cospeech.execution.fused import CellRun
 from cospeech.models import Tacotron2Gesture
+from cospeech.models.tacotron2.layers import Conv1dBlock, Decoder, Encoder, Postnet
 from cospeech.nn.attention import AttentionState, ContentAttention, LocalityConstrainedAttention
-from cospeech.nn.deferred import DeferredLSTMCell
-from cospeech.nn.fused import CellRun
-from cospeech.nn.tacotron2 import Conv1dBlock, Decoder, Encoder, Postnet
 
 Output = TypeVar("Output")
 

@@ -75,7 +75,10 @@ def paper_size(seed_dir: Path) -> None:
     from common.hparams import create_hparams
 
     from cospeech.models import Tacotron2Gesture
-    from cospeech.models.reference import SeedPaddingTacotron2Gesture, from_reference_checkpoint
+    from cospeech.models.tacotron2.reference import (
+        SeedPaddingTacotron2Gesture,
+        from_reference_checkpoint,
+    )
 
     torch.manual_seed(0)
     reference = seed.Tacotron2(types.SimpleNamespace(**vars(create_hparams())))

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import importlib
 import inspect
+import subprocess
+import sys
 
 import pytest
 import torch
@@ -45,3 +48,29 @@ def test_every_family_keeps_the_protocol(family):
     for name, default in net.generation_options().items():
         assert parameters[name].default == default
     assert net.check_generation_options(dict(net.generation_options())) is not None
+
+
+MOVED = {
+    **{f"cospeech.nn.{m}": f"cospeech.execution.{m}" for m in (
+        "fused", "deferred", "teacher_forced", "free_run", "context_split", "gates", "product",
+        "quantize", "dropout",
+    )},
+    "cospeech.nn.tacotron2": "cospeech.models.tacotron2.layers",
+    "cospeech.nn.prenet": "cospeech.models.tacotron2.prenet",
+    "cospeech.models.tacotron2_gesture": "cospeech.models.tacotron2.network",
+    "cospeech.models.reference": "cospeech.models.tacotron2.reference",
+}  # fmt: skip
+
+
+@pytest.mark.parametrize(("old", "new"), MOVED.items())
+def test_old_module_paths_import_the_moved_modules(old, new):
+    assert importlib.import_module(old) is importlib.import_module(new)
+
+
+def test_the_networks_import_no_lightning():
+    code = (
+        "import sys, cospeech.models, cospeech.execution.quantize; "
+        "print(sorted(m for m in sys.modules if m.split('.')[0].endswith('lightning')))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == "[]", done.stderr

@@ -1,4 +1,4 @@
-"""The seed's small Tacotron2, loaded through models/reference.py, gives the seed's numbers."""
+"""The seed's small Tacotron2, loaded through models/tacotron2/reference.py, gives its numbers."""
 
 from pathlib import Path
 
@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from cospeech.models import Tacotron2Gesture
-from cospeech.models.reference import (
+from cospeech.models.tacotron2.reference import (
     ReferenceCheckpointError,
     SeedPaddingTacotron2Gesture,
     from_reference_checkpoint,

@@ -6,7 +6,7 @@ Every family implements :class:`GestureNetwork` (:mod:`cospeech.models.base`) an
 
 from cospeech.models.base import NETWORKS, GestureNetwork, build_network
 from cospeech.models.flow import FlowGesture
-from cospeech.models.tacotron2_gesture import Tacotron2Gesture
+from cospeech.models.tacotron2.network import Tacotron2Gesture
 from cospeech.nn.output import GestureOutput
 
 __all__ = [

@@ -8,10 +8,10 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
+from cospeech.execution.deferred import DeferredRows
 from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
 from cospeech.nn.attention.sliding import SlidingWindowRun
 from cospeech.nn.attention.window import WindowedMemory, WindowSource, window_bounds
-from cospeech.nn.deferred import DeferredRows
 
 __all__ = [
     "ContentAttention",
@@ -131,7 +131,8 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         """The processed memory and the memory, which each step reads its window of.
 
         In training their gradients are summed in one buffer each
-        (:class:`~cospeech.nn.deferred.DeferredRows`), not one source-sized gradient per step.
+        (:class:`~cospeech.execution.deferred.DeferredRows`), not one source-sized gradient per
+        step.
         The windows' indices are computed for many steps at once
         (:class:`~cospeech.nn.attention.window.WindowedMemory`).
         """

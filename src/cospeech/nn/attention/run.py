@@ -1,8 +1,8 @@
 """How free-running inference runs an attention: one object per sequence, stepping in place.
 
 :meth:`~cospeech.nn.attention.Attention.inference_run` builds it once per sequence; the
-decoder's free run (:mod:`cospeech.nn.free_run`) then calls it at every step with the query and
-the buffers the step writes into. The default, :class:`StepwiseRun`, calls the attention's
+decoder's free run (:mod:`cospeech.execution.free_run`) then calls it at every step with the
+query and the buffers the step writes into. The default, :class:`StepwiseRun`, calls the attention's
 ``forward`` and keeps its state; a variant may return a run of its own that keeps its state in
 buffers allocated once (the locality attention's
 :class:`~cospeech.nn.attention.sliding.SlidingWindowRun`).
@@ -40,7 +40,7 @@ class WeightedRun(AttentionRun, Protocol):
     """A run that can apply its last step's weights to other per-frame values cheaply.
 
     The decoder's free run then takes the cells' share of the context from their projection of
-    the memory (:class:`~cospeech.nn.context_split.ContextSplit`).
+    the memory (:class:`~cospeech.execution.context_split.ContextSplit`).
     """
 
     def attend(self, values: Tensor, out: Tensor) -> None:

@@ -6,7 +6,7 @@ sequence instead: the previous and cumulative weights live in one zero-margined 
 location kernel's surroundings of the window are a view (no gather, no padding), and only the
 window's frames of them change per step. At batch one that halves the attention's share of a
 step, which is bound by its small operations' overhead, not their arithmetic. The results are
-``forward``'s (``tests/nn/test_free_run.py``).
+``forward``'s (``tests/execution/test_free_run.py``).
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from typing import TYPE_CHECKING
 import torch
 from torch import Tensor
 
+from cospeech.execution.deferred import DeferredRows
 from cospeech.nn.attention.base import AttentionState
 from cospeech.nn.attention.window import WindowedMemory
-from cospeech.nn.deferred import DeferredRows
 
 if TYPE_CHECKING:
     from cospeech.nn.attention.location import LocalityConstrainedAttention

@@ -144,7 +144,7 @@ class WindowedMemory:
 
     Args:
         keys: The processed memory ``(B, T_in, A)`` (a
-            :class:`~cospeech.nn.deferred.DeferredRows`, or any :class:`WindowSource`).
+            :class:`~cospeech.execution.deferred.DeferredRows`, or any :class:`WindowSource`).
         values: The memory ``(B, T_in, D)``, likewise.
         kernel: ``(2 * kernel_size, A)`` the location convolution and its dense layer as one
             matrix over a frame's patch of previous and cumulative weights.

@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from cospeech.nn.product import KINDS, FixedProduct, intel_cpu, linear_run, onednn_available
+from cospeech.execution.product import KINDS, FixedProduct, intel_cpu, linear_run, onednn_available
 
 
 @pytest.mark.parametrize("bias", [True, False], ids=["bias", "no-bias"])
@@ -95,7 +95,7 @@ def test_the_cpu_vendor(tmp_path, text, intel):
 def test_one_row_takes_onednn_off_intel(monkeypatch):
     # MKL's one-row kernels are its best on Intel CPUs only (an AVX2 AMD EPYC: oneDNN's packed
     # weight made a 30-s clip at batch one 1.14x faster).
-    import cospeech.nn.product as product
+    import cospeech.execution.product as product
 
     weight = torch.randn(12, 7)
     monkeypatch.setattr(product, "intel_cpu", lambda: True)

@@ -4,10 +4,10 @@ import pytest
 import torch
 from torch import Tensor, nn
 
+from cospeech.execution.deferred import DeferredLSTMCell, DeferredRows
 from cospeech.models import Tacotron2Gesture
+from cospeech.models.tacotron2.layers import Decoder
 from cospeech.nn.attention import LocalityConstrainedAttention
-from cospeech.nn.deferred import DeferredLSTMCell, DeferredRows
-from cospeech.nn.tacotron2 import Decoder
 
 
 def close(a: Tensor, b: Tensor) -> None:

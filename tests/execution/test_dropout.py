@@ -4,8 +4,8 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-import cospeech.nn.dropout as module
-from cospeech.nn.dropout import dropout, dropout_noise, keep_mask, uniform_draws_bernoulli
+import cospeech.execution.dropout as module
+from cospeech.execution.dropout import dropout, dropout_noise, keep_mask, uniform_draws_bernoulli
 
 SHAPES = {
     "small": (3, 5),  # below the size where the uniform draw pays: bernoulli_

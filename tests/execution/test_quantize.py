@@ -5,9 +5,9 @@ import torch
 from torch import nn
 from torch.ao.nn.quantized import dynamic as nnqd
 
+from cospeech.execution.fused import fused_run
+from cospeech.execution.quantize import Int8Linear, Int8LSTMCell, quantize
 from cospeech.models import Tacotron2Gesture
-from cospeech.nn.fused import fused_run
-from cospeech.nn.quantize import Int8Linear, Int8LSTMCell, quantize
 
 
 def test_int8_model_is_close_to_fp32_and_leaves_the_original_alone():

@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from cospeech.nn.tacotron2 import Conv1dBlock, ConvBlock, Encoder, Postnet
+from cospeech.models.tacotron2.layers import Conv1dBlock, ConvBlock, Encoder, Postnet
 
 
 def trained_block(cls, seed=0):

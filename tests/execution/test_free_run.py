@@ -3,14 +3,14 @@
 import pytest
 import torch
 
+from cospeech.execution.fused import FusedLSTMCell, ifog_gates
+from cospeech.execution.gates import GateBuffer
+from cospeech.execution.product import KINDS, FixedProduct, onednn_available
+from cospeech.execution.quantize import quantize
 from cospeech.models import Tacotron2Gesture
+from cospeech.models.tacotron2.prenet import Prenet
 from cospeech.nn.attention import ATTENTIONS, LocalityConstrainedAttention
 from cospeech.nn.attention.sliding import SlidingWindowRun
-from cospeech.nn.fused import FusedLSTMCell, ifog_gates
-from cospeech.nn.gates import GateBuffer
-from cospeech.nn.prenet import Prenet
-from cospeech.nn.product import KINDS, FixedProduct, onednn_available
-from cospeech.nn.quantize import quantize
 
 ENCODER, ATTENTION_RNN = 16, 32
 
@@ -123,7 +123,7 @@ def test_free_run_at_batch_one_in_either_fp32_layout(layout):
 @pytest.mark.parametrize("int8", [False, True], ids=["fp32", "int8"])
 @pytest.mark.parametrize("batch", [1, 2])
 def test_cells_take_the_context_from_the_projected_memory_at_batch_one(monkeypatch, batch, int8):
-    import cospeech.nn.product as product
+    import cospeech.execution.product as product
 
     monkeypatch.setattr(product, "intel_cpu", lambda: True)  # fp32's transposed layout splits
     float_model = small_model()

@@ -4,10 +4,10 @@ import pytest
 import torch
 from torch import Tensor
 
-import cospeech.nn.tacotron2 as tacotron2
+import cospeech.models.tacotron2.layers as tacotron2
+from cospeech.execution.teacher_forced import teacher_forced
+from cospeech.models.tacotron2.layers import Decoder
 from cospeech.nn.attention import ATTENTIONS
-from cospeech.nn.tacotron2 import Decoder
-from cospeech.nn.teacher_forced import teacher_forced
 
 OUT, MEMORY, ATTENTION_RNN, DECODER_RNN = 6, 10, 16, 12
 

@@ -3,8 +3,8 @@
 import pytest
 import torch
 
+from cospeech.execution.fused import FusedLSTMCell, concatenated, ifog, transposed_ifog
 from cospeech.models import Tacotron2Gesture
-from cospeech.nn.fused import FusedLSTMCell, concatenated, ifog, transposed_ifog
 
 
 def small_model(seed: int) -> Tacotron2Gesture:
