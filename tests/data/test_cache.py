@@ -6,10 +6,13 @@ import sys
 import time
 
 import numpy as np
+import pytest
 import soundfile
 
+import cospeech.data.cache as cache_module
 from cospeech.atomic import TEMPORARY_GLOB
 from cospeech.data.cache import load_manifest, preprocess
+from cospeech.errors import Terminated
 
 
 def clip_files(cache):
@@ -134,3 +137,26 @@ def test_a_bad_recipe_fails_before_any_worker_starts(corpus, tmp_path):
     with pytest.raises(ConfigError, match=r"extractors\[0\]\.init_args\.n_mels: expected int"):
         preprocess(corpus, tmp_path / "cache", recipe=path, workers=2, progress=False)
     assert not list((tmp_path / "cache").rglob("*.npz"))
+
+
+def test_a_stopped_run_says_what_it_wrote_and_a_rerun_goes_on(
+    corpus, tmp_path, capsys, monkeypatch
+):
+    record = cache_module._record
+
+    def stop_after_two(summary, label, error):
+        record(summary, label, error)
+        if summary.written == 2:
+            raise Terminated
+
+    monkeypatch.setattr(cache_module, "_record", stop_after_two)
+    out = tmp_path / "cache"
+    args = dict(word_vectors=corpus / "vectors.vec", workers=0, progress=False)
+    with pytest.raises(Terminated):
+        preprocess(corpus, out, **args)
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith(f"preprocess stopped: 2 clip(s) written to {out}, 7 left")
+    assert len(list(out.rglob("*.npz"))) == 2
+    monkeypatch.setattr(cache_module, "_record", record)
+    summary = preprocess(corpus, out, **args)
+    assert (summary.written, summary.up_to_date) == (7, 2)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import sys
 import traceback
 import warnings
 import zipfile
@@ -36,7 +37,7 @@ from cospeech.config import instantiate, load_config, recipe_section
 from cospeech.data.clip import FPS, SAMPLE_RATE
 from cospeech.data.genea2022 import ClipEntry
 from cospeech.data.genea2023 import open_dataset
-from cospeech.errors import ConfigError, CospeechError, InputFileError
+from cospeech.errors import ConfigError, CospeechError, InputFileError, Terminated
 from cospeech.features.audio import preload_librosa
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.motion import REPRESENTATIONS, MotionRepresentation, read_bvh
@@ -351,21 +352,38 @@ def preprocess(
         else:
             todo.append((entry, out))
     bar = tqdm(total=len(todo), desc="preprocess", unit="clip", disable=not progress or not todo)
-    if workers == 0 or len(todo) <= 1:
-        results = (_process(e, out, max_mismatch) for e, out in todo)
-        for label, error in results:
-            _record(summary, label, error)
-            bar.update()
-    else:
-        n = workers or min(4, os.cpu_count() or 1)
-        preload_librosa()
-        with ProcessPoolExecutor(
-            n, initializer=_init_worker, initargs=(spec, wv, rep_state)
-        ) as pool:
-            futures = [pool.submit(_process, e, out, max_mismatch) for e, out in todo]
-            for future in as_completed(futures):
-                _record(summary, *future.result())
+    try:
+        if workers == 0 or len(todo) <= 1:
+            results = (_process(e, out, max_mismatch) for e, out in todo)
+            for label, error in results:
+                _record(summary, label, error)
                 bar.update()
+        else:
+            n = workers or min(4, os.cpu_count() or 1)
+            preload_librosa()
+            pool = ProcessPoolExecutor(n, initializer=_init_worker, initargs=(spec, wv, rep_state))
+            futures = [pool.submit(_process, e, out, max_mismatch) for e, out in todo]
+            recorded = set()
+            try:
+                for future in as_completed(futures):
+                    _record(summary, *future.result())
+                    recorded.add(future)
+                    bar.update()
+            finally:  # stopped: queued clips are dropped; those in the workers finish, and count
+                pool.shutdown(wait=True, cancel_futures=True)
+                for future in futures:
+                    finished = future.done() and not future.cancelled()
+                    if future not in recorded and finished and future.exception() is None:
+                        _record(summary, *future.result())
+    except (KeyboardInterrupt, Terminated):
+        bar.close()
+        left = len(todo) - summary.written - len(summary.failed)
+        print(
+            f"preprocess stopped: {summary.written} clip(s) written to {cache}, {left} left "
+            "(each clip is written whole; the same command goes on from there)",
+            file=sys.stderr,
+        )
+        raise
     bar.close()
     _write_manifest(cache, spec, spec_hash, entries, train_splits, wv, rep_state, summary)
     return summary
