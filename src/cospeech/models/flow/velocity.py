@@ -10,6 +10,7 @@ so its cost grows with the clip's length, not its square.
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import torch
 import torch.nn.functional as F
@@ -165,10 +166,7 @@ class VelocityTransformer(nn.Module):
 
     def bias(self, valid: Tensor) -> list[Tensor]:
         """Each block's attention mask for clips with ``valid`` ``(B, T)`` frames."""
-        return [block.attention.block_bias(valid) for block in self._blocks()]
-
-    def _blocks(self) -> list[_Block]:
-        return [block for block in self.blocks if isinstance(block, _Block)]
+        return [cast(_Block, block).attention.block_bias(valid) for block in self.blocks]
 
     def encode_condition(self, features: Tensor, drop: Tensor | None = None) -> Tensor:
         """``(B, T, in_dim)`` speech features -> ``(B, T, dim)``; rows of ``drop`` get the null.
@@ -212,6 +210,6 @@ class VelocityTransformer(nn.Module):
         h = self.motion(torch.cat([x, seed * seed_mask, seed_mask], dim=-1)) + condition
         h = (h + self.time(time_embedding(t, self.dim).to(h.dtype))[:, None]) * keep
         h = h + self.conv(h.transpose(1, 2)).transpose(1, 2) * keep
-        for block, block_bias in zip(self._blocks(), bias, strict=True):
+        for block, block_bias in zip(self.blocks, bias, strict=True):
             h = block(h, block_bias)
         return self.head(self.norm(h)) * keep
