@@ -206,7 +206,7 @@ def test_weights_only_is_not_an_option(capsys):
 
 def _stop_fit_midway(tmp_path: Path, cache: Path, signum: int, module: str) -> tuple[int, str]:
     """Starts `fit` of the tiny recipe, sends ``signum`` once it trains; (exit code, stderr)."""
-    args = [sys.executable, "-m", module, "fit", "--config", "tiny"]
+    args = [sys.executable, "-X", "faulthandler", "-m", module, "fit", "--config", "tiny"]
     args += ["--data.cache", str(cache), "--trainer.max_steps", "100000"]
     args += ["--trainer.default_root_dir", str(tmp_path), "--trainer.enable_progress_bar", "false"]
     proc = subprocess.Popen(args, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
@@ -215,7 +215,12 @@ def _stop_fit_midway(tmp_path: Path, cache: Path, signum: int, module: str) -> t
         time.sleep(0.5)  # the logger's file appears once training runs
     time.sleep(2)
     proc.send_signal(signum)
-    _, err = proc.communicate(timeout=120)
+    try:
+        _, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)  # faulthandler: every thread's stack, to see where
+        _, err = proc.communicate(timeout=60)
+        pytest.fail(f"fit did not end within 120 s of signal {signum}:\n{err}")
     return proc.returncode, err
 
 
@@ -224,6 +229,32 @@ def test_ctrl_c_in_fit_saves_the_last_step_and_exits_130(tmp_path, cache):
     assert code == 130, err
     assert "Traceback" not in err and err.strip().splitlines()[-1] == "cospeech fit: interrupted"
     assert list(tmp_path.glob("**/last.ckpt"))
+
+
+def test_ctrl_c_in_fit_in_process_leaves_ctrl_c_working(tmp_path, capsys, monkeypatch, cache):
+    # Lightning ignores SIGINT after an interrupted fit; a program calling main() (and what it
+    # starts next: ignored signals are inherited) must still stop on the next Ctrl-C.
+    from cospeech.lit.module import GestureModule
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(GestureModule, "training_step", interrupted)
+    before = signal.getsignal(signal.SIGINT)
+    args = ["fit", "--config", "tiny", "--data.cache", str(cache), "--trainer.max_steps", "5"]
+    args += ["--trainer.default_root_dir", str(tmp_path), "--trainer.enable_progress_bar", "false"]
+    assert cli.main(args) == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "cospeech fit: interrupted"
+    assert signal.getsignal(signal.SIGINT) is before is signal.default_int_handler
+
+
+def test_main_from_another_thread_leaves_the_signals_alone(capsys):
+    codes = []
+    worker = threading.Thread(target=lambda: codes.append(cli.main(["list", "recipes"])))
+    worker.start()
+    worker.join()
+    assert codes == [0] and "tiny" in capsys.readouterr().out
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
 
 
 def test_ctrl_c_in_generate_says_interrupted(tmp_path, capsys, monkeypatch, small_checkpoint):

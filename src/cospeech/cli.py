@@ -6,6 +6,7 @@ import argparse
 import re
 import signal
 import sys
+import threading
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -723,15 +724,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.showwarning = _warning_line  # cospeech's own warnings as one line, like errors
     # SIGTERM (a scheduler, `timeout`, `docker stop`) ends the command as Ctrl-C does, exit 143;
     # a handler an embedding program installed is left alone.
-    terminate = signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    # (Handlers can be set in the main thread only: from another, main() leaves them alone.)
+    main_thread = threading.current_thread() is threading.main_thread()
+    terminate = main_thread and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
     if terminate:
         signal.signal(signal.SIGTERM, _raise_terminated)
+    # Lightning ignores SIGINT once a fit is interrupted, and never restores it: a program that
+    # calls main() (and every process it starts after) would no longer stop on Ctrl-C.
+    interrupt = signal.getsignal(signal.SIGINT)
     try:
         return _reporting(lambda: _run(given), debug, prog)
     finally:
         warnings.showwarning = shown
         if terminate:
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        if main_thread and interrupt is not None and signal.getsignal(signal.SIGINT) != interrupt:
+            signal.signal(signal.SIGINT, interrupt)
 
 
 def _raise_terminated(signum: int, frame: object) -> None:
