@@ -232,8 +232,8 @@ def test_ctrl_c_in_fit_saves_the_last_step_and_exits_130(tmp_path, cache):
 
 
 def test_ctrl_c_in_fit_in_process_leaves_ctrl_c_working(tmp_path, capsys, monkeypatch, cache):
-    # Lightning ignores SIGINT after an interrupted fit; a program calling main() (and what it
-    # starts next: ignored signals are inherited) must still stop on the next Ctrl-C.
+    # Lightning ignores SIGINT while it shuts an interrupted fit down; a program calling main()
+    # (and what it starts next: ignored signals are inherited) must still stop on Ctrl-C.
     from cospeech.lit.module import GestureModule
 
     def interrupted(*args, **kwargs):

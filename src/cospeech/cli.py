@@ -723,23 +723,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     shown = warnings.showwarning
     warnings.showwarning = _warning_line  # cospeech's own warnings as one line, like errors
     # SIGTERM (a scheduler, `timeout`, `docker stop`) ends the command as Ctrl-C does, exit 143;
-    # a handler an embedding program installed is left alone.
-    # (Handlers can be set in the main thread only: from another, main() leaves them alone.)
-    main_thread = threading.current_thread() is threading.main_thread()
-    terminate = main_thread and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    # a handler an embedding program installed is left alone, as are all handlers when called
+    # from a thread other than the main one (only the main thread may set them).
+    terminate = threading.current_thread() is threading.main_thread()
+    terminate = terminate and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
     if terminate:
         signal.signal(signal.SIGTERM, _raise_terminated)
-    # Lightning ignores SIGINT once a fit is interrupted, and never restores it: a program that
-    # calls main() (and every process it starts after) would no longer stop on Ctrl-C.
-    interrupt = signal.getsignal(signal.SIGINT)
     try:
         return _reporting(lambda: _run(given), debug, prog)
     finally:
         warnings.showwarning = shown
         if terminate:
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        if main_thread and interrupt is not None and signal.getsignal(signal.SIGINT) != interrupt:
-            signal.signal(signal.SIGINT, interrupt)
 
 
 def _raise_terminated(signum: int, frame: object) -> None:
