@@ -2,8 +2,9 @@
 
     python benchmarks/bench_families.py [--steps 600] [--out families-bench] [--seconds 20]
 
-Trains the ``tiny`` (Tacotron2) and ``tiny_flow`` recipes on one synthetic corpus for the same
-number of steps and reports, for each:
+Trains the ``tiny`` (Tacotron2) and ``tiny_flow`` recipes, the latter also with its network
+predicting the velocity (``flow_velocity``), on one synthetic corpus for the same number of
+steps and reports, for each:
 
 - the held-out metrics of ``cospeech evaluate`` against the natural motion (FGD with a network
   trained on the training split, jerk and acceleration, the velocity histogram's Hellinger
@@ -13,10 +14,10 @@ number of steps and reports, for each:
   at full size (the preset's network against ``genea2022_flow``'s, random weights, 427 features,
   each family's default generation options), best of two after a warm-up.
 
-For the flow family also: whether the speech drives the motion (held-out clips generated from
-their own speech against another clip's, mean joint error over 4 seeds), whether guidance 0 and
-1 differ, and the jerk at window boundaries against the clip's mean jerk (raw network output,
-no smoothing).
+For the flow runs also: whether the speech drives the motion (held-out clips generated from
+their own speech against another clip's and against the training mean pose, mean joint error
+over 4 seeds), whether guidance 0 and 1 differ, and the jerk where one window hands over to the
+next against the clip's mean jerk, with the same frames generated in one pass as control.
 """
 
 from __future__ import annotations
@@ -43,7 +44,12 @@ from cospeech.lit.cli import run_lightning_cli
 from cospeech.metrics import evaluate_folders
 from cospeech.models import FlowGesture, Tacotron2Gesture
 
-RECIPES = ("tiny", "tiny_flow")
+# name: (recipe, overrides); the flow family in both of its forms.
+RUNS = {
+    "tiny": ("tiny", []),
+    "tiny_flow": ("tiny_flow", []),
+    "tiny_flow, flow_velocity": ("tiny_flow", ["--model.network.class_path", "flow_velocity"]),
+}
 CLIPS = {"trn": 8, "val": 4, "tst": 1}
 
 
@@ -61,9 +67,11 @@ class StepTimer(Callback):
         self.seconds.append(time.perf_counter() - self._start)
 
 
-def train(recipe: str, cache: Path, root: Path, steps: int) -> tuple[Path, float]:
+def train(
+    recipe: str, overrides: list[str], cache: Path, root: Path, steps: int
+) -> tuple[Path, float]:
     timer = StepTimer()
-    args = ["fit", "--config", recipe, "--data.cache", str(cache)]
+    args = ["fit", "--config", recipe, *overrides, "--data.cache", str(cache)]
     args += ["--trainer.max_steps", str(steps), "--trainer.default_root_dir", str(root)]
     args += ["--trainer.enable_progress_bar", "false", "--trainer.enable_model_summary", "false"]
     with warnings.catch_warnings():
@@ -113,20 +121,59 @@ def speech_drives_motion(checkpoint: Path, corpus: Path, cache: Path) -> dict[st
     }
 
 
-def seams(checkpoint: Path, corpus: Path, window: int = 90, overlap: int = 15) -> dict[str, Any]:
-    """Jerk at window boundaries against the mean jerk (exp-map channels, no smoothing)."""
-    generator = Generator.from_checkpoint(
-        checkpoint, smoothing=None, options={"window": window, "overlap": overlap}
-    )
-    ratios = []
-    for item in dataset_inputs(corpus, "val")[0]:
-        values = generator.representation.encode(generator.generate_many([item])[0])
-        jerk = np.linalg.norm(np.diff(values, n=3, axis=0), axis=1)  # jerk[t]: frames t..t+3
-        starts = range(window, len(values), window - overlap)  # each window's first new frame
-        boundary = [jerk[max(0, s - 3) : s + 1].max() for s in starts if s + 1 < len(jerk)]
-        if boundary:
-            ratios.append(max(boundary) / jerk.mean())
-    return {"window": window, "overlap": overlap, "max boundary jerk / mean jerk": max(ratios)}
+def seams(
+    checkpoint: Path, corpus: Path, window: int = 90, overlap: int = 15, seeds: int = 4
+) -> dict[str, Any]:
+    """Jerk where one window hands over to the next, against the clip's mean jerk.
+
+    A window after the first starts ``overlap`` frames before the end of the one before; the
+    handover is every jerk value (four frames) that touches those frames. Per boundary its mean
+    and its peak, over ``seeds`` samples of each held-out clip, on the exp-map channels. Two
+    controls, since the jerk of any motion varies along it: the same frames generated in one
+    pass (no boundary there), and as many frames mid-window. Also the jerk into the first frame
+    past the overlap alone. Raw network output (no smoothing) and the smoothed output a user
+    gets.
+    """
+    out: dict[str, Any] = {"window": window, "overlap": overlap, "seeds": seeds}
+    items = dataset_inputs(corpus, "val")[0]
+    stride = window - overlap
+    for name, smoothing in (("raw", None), ("smoothed", "recipe")):
+        found: dict[str, list[tuple[float, float, float]]] = {"seam": [], "one pass": [], "mid": []}
+        for seed in range(seeds):
+            for options in ({"window": window, "overlap": overlap}, {}):
+                generator = Generator.from_checkpoint(
+                    checkpoint, seed=seed, options=options,
+                    **({} if smoothing == "recipe" else {"smoothing": None}),
+                )  # fmt: skip
+                for item in items:
+                    values = generator.representation.encode(generator.generate_many([item])[0])
+                    jerk = np.linalg.norm(np.diff(values, n=3, axis=0), axis=1)  # t..t+3
+                    jerk /= jerk.mean()
+                    starts = [s for s in range(stride, len(jerk) - overlap, stride)]
+                    spans = {
+                        "seam" if options else "one pass": starts,
+                        **({"mid": [s + stride // 2 for s in starts]} if options else {}),
+                    }
+                    for kind, at in spans.items():
+                        regions = [jerk[s - 3 : s + overlap] for s in at if s + overlap < len(jerk)]
+                        found[kind] += [
+                            (r.mean(), r.max(), r[overlap : overlap + 3].mean()) for r in regions
+                        ]
+        mean, peak, last = (
+            {k: float(np.mean([v[i] for v in found[k]])) for k in found} for i in (0, 1, 2)
+        )
+        out[name] = {
+            "handover jerk / mean jerk": mean["seam"],
+            "  control: the same frames in one pass": mean["one pass"],
+            "  control: mid-window": mean["mid"],
+            "peak jerk in a handover / mean jerk": peak["seam"],
+            "  control: the same frames in one pass ": peak["one pass"],
+            "  control: mid-window ": peak["mid"],
+            "jerk into the first frame past the overlap / mean jerk": last["seam"],
+            "  control: the same frames in one pass  ": last["one pass"],
+            "  control: mid-window  ": last["mid"],
+        }
+    return out
 
 
 def generation_seconds(run: Any, repeat: int = 2) -> float:
@@ -176,10 +223,11 @@ def main_(argv: list[str] | None = None) -> None:
         "steps": args.steps,
         "families": {},
     }
-    for recipe in RECIPES:
-        checkpoint, step = train(recipe, cache, out / recipe, args.steps)
+    for name, (recipe, overrides) in RUNS.items():
+        folder = out / name.replace(", ", "_")
+        checkpoint, step = train(recipe, overrides, cache, folder, args.steps)
         generator = Generator.from_checkpoint(checkpoint)
-        generated = out / recipe / "val"
+        generated = folder / "val"
         generator.generate_to_folder(dataset_inputs(corpus, "val")[0], generated, progress=False)
         report = evaluate_folders(
             generated, corpus / "val" / "bvh", corpus / "val" / "wav", fgd=[fgd]
@@ -201,8 +249,8 @@ def main_(argv: list[str] | None = None) -> None:
                 checkpoint, corpus, cache
             )
             family["seams"] = seams(checkpoint, corpus)
-        results["families"][recipe] = family
-        print(json.dumps({recipe: family}, indent=2))
+        results["families"][name] = family
+        print(json.dumps({name: family}, indent=2))
     results["full size, 60-s clip at batch one (s)"] = full_size_generation()
     print(json.dumps(results["full size, 60-s clip at batch one (s)"], indent=2))
     (out / "results.json").write_text(json.dumps(results, indent=2))

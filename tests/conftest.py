@@ -51,6 +51,12 @@ def tiny_checkpoint(cache, tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="session")
+def tiny_flow_checkpoint(cache, tmp_path_factory) -> Path:
+    """The tiny_flow recipe trained as `cospeech demo --config tiny_flow` trains it (600 steps)."""
+    return train_tiny(cache, tmp_path_factory.mktemp("tiny_flow"), 600, "tiny_flow")
+
+
+@pytest.fixture(scope="session")
 def small_checkpoint(cache, tmp_path_factory) -> Path:
     """The tiny recipe after 2 steps: a real checkpoint, cheap to make."""
     return train_tiny(cache, tmp_path_factory.mktemp("small"), 2)

@@ -1,10 +1,51 @@
-"""The tiny recipe learns the synthetic corpus: free-running output beats the mean pose."""
+"""The tiny recipes learn the synthetic corpus: generated motion beats the mean pose."""
 
+import numpy as np
+
+from cospeech.data.datamodule import GestureDataModule
 from cospeech.demo import heldout_error
-from cospeech.generate import Generator
+from cospeech.generate import GenerationInput, Generator, dataset_inputs
 
 
 def test_tiny_recipe_free_running_beats_the_mean_pose(corpus, cache, tiny_checkpoint):
     generator = Generator.from_checkpoint(tiny_checkpoint, prenet_dropout=False)
     model, mean_pose = heldout_error(generator, corpus, cache)
     assert model < 0.8 * mean_pose, (model, mean_pose)
+
+
+def test_tiny_flow_follows_its_own_speech_and_beats_the_mean_pose(
+    corpus, cache, tiny_flow_checkpoint
+):
+    data = GestureDataModule(str(cache), train_splits=["trn"], val_splits=["val"], normalize=False)
+    data.setup()
+    natural = {c.name: c.motion for c in data.clips["val"]}
+    items = [i for i in dataset_inputs(corpus, "val")[0] if i.label in natural]
+    # Each clip's speech swapped for the next clip's, its natural motion kept as the reference.
+    swapped = [
+        GenerationInput(b.wav, b.tsv, b.speaker, a.label)
+        for a, b in zip(items, items[1:] + items[:1], strict=True)
+    ]
+    own, other, mean_pose = [], [], []
+    for seed in range(4):  # samples of a generative model: the mean of 4
+        generator = Generator.from_checkpoint(tiny_flow_checkpoint, seed=seed, smoothing=None)
+        mse, baseline = heldout_error(generator, corpus, cache)
+        own.append(mse)
+        mean_pose.append(baseline)
+        rep = generator.representation
+        joints = slice(0, rep.dim - 3)
+        for item, motion in zip(swapped, generator.generate_many(swapped), strict=True):
+            reference = natural[item.label]
+            n = min(len(reference), motion.n_frames)
+            other.append(
+                float(np.mean((rep.encode(motion)[:n, joints] - reference[:n, joints]) ** 2))
+            )
+    assert np.mean(own) < 0.8 * np.mean(mean_pose), (own, mean_pose)
+    assert np.mean(own) < 0.8 * np.mean(other), (own, other)
+    # Guidance 0 (no speech) and 1 give other motion.
+    a, b = (
+        Generator.from_checkpoint(tiny_flow_checkpoint, seed=0, options={"guidance": g})
+        .generate_many(items[:1])[0]
+        .channels
+        for g in (0.0, 1.0)
+    )
+    assert np.abs(a - b).max() > 1e-2

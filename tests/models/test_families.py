@@ -21,6 +21,7 @@ SMALL = {
     },
     "flow": {"dim": 16, "layers": 1, "heads": 2, "radius": 4, "ff_dim": 16, "seed_frames": 4},
 }  # fmt: skip
+SMALL["flow_velocity"] = SMALL["flow"]
 
 
 @pytest.mark.parametrize("family", NETWORKS.names())

@@ -10,18 +10,26 @@ import torch
 from cospeech.errors import ConfigError, GenerationOptionError
 from cospeech.losses import WeightedSum
 from cospeech.models import NETWORKS, build_network
-from cospeech.models.flow import SOLVERS, FlowGesture, FlowMatchingLoss, FlowOutput
-from cospeech.models.flow.network import _windows
-from cospeech.models.flow.velocity import LocalSelfAttention
+from cospeech.models.flow import (
+    SOLVERS,
+    FlowGesture,
+    FlowMatchingLoss,
+    FlowOutput,
+    VelocityFlowGesture,
+)
+from cospeech.models.flow.network import _smootherstep, _windows
+from cospeech.models.flow.transformer import LocalSelfAttention
 from cospeech.nn.output import GestureOutput
 
+FAMILIES = (FlowGesture, VelocityFlowGesture)
 
-def small(**overrides) -> FlowGesture:
+
+def small(family: type[FlowGesture] = FlowGesture, **overrides) -> FlowGesture:
     arguments = dict(in_dim=12, out_dim=5, dim=32, layers=2, heads=2, radius=6, ff_dim=64)
     torch.manual_seed(0)
-    net = FlowGesture(**{**arguments, **overrides})
-    with torch.no_grad():  # the head starts at zero (v = 0): give it something to say
-        net.velocity.head.weight.normal_(0, 0.2)
+    net = family(**{**arguments, **overrides})
+    with torch.no_grad():  # the head starts at zero: give it something to say
+        net.transformer.head.weight.normal_(0, 0.2)
     return net.eval()
 
 
@@ -52,30 +60,47 @@ def test_local_attention_equals_dense_banded_attention(frames, radius):
         torch.testing.assert_close(got[item, :n], want[item, :n], atol=1e-5, rtol=1e-5)
 
 
-def test_the_training_pass_regresses_the_flow_velocity():
-    net = small().train()
+@pytest.mark.parametrize("family", FAMILIES)
+def test_the_training_pass(family):
+    net = small(family).train()
     inputs, targets = torch.randn(3, 20, 12), torch.randn(3, 20, 5)
     lengths = torch.tensor([20, 14, 3])
     torch.manual_seed(5)  # dropout's
     out = net(inputs, lengths, targets, generator=torch.Generator().manual_seed(1))
     assert isinstance(out, FlowOutput) and out.alignments is None
-    assert out.velocity.shape == out.postnet.shape == targets.shape
-    assert out.velocity[1, 14:].abs().max() == 0 and out.velocity_target[2, 3:].abs().max() == 0
+    assert out.postnet.shape == targets.shape and out.postnet[1, 14:].abs().max() == 0
     torch.manual_seed(5)  # the same draws give the same pass
     again = net(inputs, lengths, targets, generator=torch.Generator().manual_seed(1))
-    torch.testing.assert_close(out.velocity, again.velocity)
+    torch.testing.assert_close(out.postnet, again.postnet)
     total, parts = net.default_loss(3)(out, targets, lengths)
-    assert set(parts) == {"flow_matching"} and total > 0
+    if family is VelocityFlowGesture:
+        assert set(parts) == {"flow_matching"}
+        assert out.velocity[1, 14:].abs().max() == 0 == out.velocity_target[2, 3:].abs().max()
+    else:  # it predicts the motion: its velocity is unbounded near t = 1, and not given
+        assert set(parts) == {"pose_mse"} and out.velocity is None
+    assert total > 0
     total.backward()
-    assert net.velocity.head.weight.grad.abs().sum() > 0
-    assert net.velocity.condition[0].weight.grad.abs().sum() > 0
+    assert net.transformer.head.weight.grad.abs().sum() > 0
+    assert net.transformer.condition[0].weight.grad.abs().sum() > 0
+
+
+def test_the_two_networks_read_one_prediction_as_the_same_flow():
+    # A velocity v at x_t is the motion estimate x_t + (1 - t) v: each reads the other's.
+    x, v = torch.randn(2, 7, 5), torch.randn(2, 7, 5)
+    t = torch.tensor([0.3, 0.8])
+    motion_net, velocity_net = small(FlowGesture), small(VelocityFlowGesture)
+    by_velocity = velocity_net.training_output(v, x, t, x, x)
+    for item, time in enumerate(t.tolist()):
+        again = motion_net.velocity_of(by_velocity.postnet[item], x[item], time)
+        torch.testing.assert_close(again, v[item])
+        assert torch.equal(velocity_net.velocity_of(v[item], x[item], time), v[item])
 
 
 def test_the_flow_matching_loss_is_zero_on_the_true_velocity():
     target = torch.randn(2, 9, 4)
     output = FlowOutput(target, target, None, target.clone(), target.clone())
     assert FlowMatchingLoss().of(output, target, torch.tensor([9, 4])) == 0
-    with pytest.raises(ConfigError, match="needs a flow-family network"):
+    with pytest.raises(ConfigError, match="needs a network that predicts the flow's velocity"):
         FlowMatchingLoss().of(GestureOutput(target, target, None), target, torch.tensor([9, 4]))
 
 
@@ -94,8 +119,9 @@ def test_there_is_no_teacher_forcing_to_set():
         {"guidance": 2.5, "window": 12, "overlap": 4},
     ],
 )
-def test_generation_is_seeded_and_per_clip(options):
-    net = small(seed_frames=6)
+@pytest.mark.parametrize("family", FAMILIES)
+def test_generation_is_seeded_and_per_clip(options, family):
+    net = small(family, seed_frames=6)
     inputs = torch.randn(3, 30, 12)
     lengths = torch.tensor([30, 21, 5])
     a = net.generate(inputs, lengths, seed=1, **options).postnet
@@ -122,9 +148,16 @@ def test_each_window_continues_the_last_frames_of_the_one_before():
     net = small(seed_frames=8)
     inputs = torch.randn(1, 40, 12)
     whole = net.generate(inputs, seed=3, window=20, overlap=8).postnet
-    # The first window alone is the first 20 frames: later windows keep their seed frames.
     first = net.generate(inputs[:, :20], seed=3, window=20, overlap=8).postnet
-    torch.testing.assert_close(whole[:, :20], first)
+    # The next window starts 8 frames back and is given the first 4 as seed poses: up to
+    # there the motion is the first window's alone ...
+    torch.testing.assert_close(whole[:, :16], first[:, :16])
+    # ... then it fades from the old frames to the new window's own over the other 4.
+    assert not torch.allclose(whole[:, 16:20], first[:, 16:20])
+    fade = _smootherstep(8, inputs)
+    assert fade[0] > 0 and fade[-1] < 1 and (fade.diff() > 0).all()
+    assert fade[:2].diff() < fade[3:5].diff() and fade[-2:].diff() < fade[3:5].diff()
+    torch.testing.assert_close(fade + fade.flip(0), torch.ones(8))
 
 
 def test_solvers_converge_at_their_order():
@@ -162,10 +195,14 @@ def test_generation_options_are_checked_with_the_family_named():
         net.quantized("int8")
 
 
-def test_the_family_is_a_registered_network_with_its_own_default_loss():
-    net = build_network({"class_path": "flow", "init_args": {"in_dim": 12, "out_dim": 5}})
-    assert NETWORKS.get("flow") is FlowGesture and net.family() == "flow"
+@pytest.mark.parametrize(
+    ("name", "family", "term"),
+    [("flow", FlowGesture, "pose_mse"), ("flow_velocity", VelocityFlowGesture, "flow_matching")],
+)
+def test_the_family_is_a_registered_network_with_its_own_default_loss(name, family, term):
+    net = build_network({"class_path": name, "init_args": {"in_dim": 12, "out_dim": 5}})
+    assert NETWORKS.get(name) is family and net.family() == name and type(net) is family
     loss = net.default_loss(3)
-    assert isinstance(loss, WeightedSum) and set(loss.terms) == {"flow_matching"}
+    assert isinstance(loss, WeightedSum) and set(loss.terms) == {term}
     with pytest.raises(ConfigError, match="multiple of heads"):
         FlowGesture(dim=30, heads=4)

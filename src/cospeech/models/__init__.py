@@ -1,11 +1,11 @@
 """Models: network families as pure ``nn.Module`` compositions of the parts (no Lightning).
 
 Every family implements :class:`GestureNetwork` (:mod:`cospeech.models.base`) and is picked by
-``class_path``: ``tacotron2`` (the preset) or ``flow``.
+``class_path``: ``tacotron2`` (the preset), ``flow`` or ``flow_velocity``.
 """
 
 from cospeech.models.base import NETWORKS, GestureNetwork, build_network
-from cospeech.models.flow import FlowGesture
+from cospeech.models.flow import FlowGesture, VelocityFlowGesture
 from cospeech.models.tacotron2.network import Tacotron2Gesture
 from cospeech.nn.output import GestureOutput
 
@@ -15,5 +15,6 @@ __all__ = [
     "GestureNetwork",
     "GestureOutput",
     "Tacotron2Gesture",
+    "VelocityFlowGesture",
     "build_network",
 ]

@@ -25,7 +25,7 @@ model:
       p_uncond: 0.1                 # classifier-free guidance
       p_seed: 0.5                   # seed poses, for windowed generation
       seed_frames: 30
-  loss: null                        # the family's: flow matching
+  loss: null                        # the family's: pose_mse on the predicted clean motion
   root_channels: 3
   lr: 2.0e-4                        # Adam (the module's optimizer)
   weight_decay: 1.0e-6

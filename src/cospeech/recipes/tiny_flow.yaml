@@ -26,7 +26,7 @@ model:
       p_uncond: 0.1                 # clips trained without speech: classifier-free guidance
       p_seed: 0.5                   # clips trained with their first frames given as seed poses
       seed_frames: 15               # the most a window may continue from the one before
-  loss: null                        # the family's: flow matching (the velocity's MSE)
+  loss: null                        # the family's: pose_mse on the predicted clean motion
   root_channels: 3
   lr: 1.0e-3
   weight_decay: 1.0e-6

@@ -17,8 +17,9 @@ __all__ = ["FlowMatchingLoss"]
 class FlowMatchingLoss(LossTerm):
     """``mean |v - (x1 - x0)|^2`` over valid frames: the conditional flow-matching objective.
 
-    Applies to a flow network's velocities, not to a motion output; motion-space terms
-    (``velocity``, ``pose_l1``, ...) may be added beside it, on the flow's motion estimate.
+    Applies to the velocities of a network that predicts them (``flow_velocity``), not to a
+    motion output; motion-space terms (``velocity``, ``pose_l1``, ...) may be added beside it,
+    on the flow's motion estimate. ``flow`` predicts the motion: its loss is ``pose_mse``.
 
     Args:
         weight: Factor of the term in the sum.
@@ -34,8 +35,9 @@ class FlowMatchingLoss(LossTerm):
         wanted = getattr(output, "velocity_target", None)
         if velocity is None or wanted is None:
             raise ConfigError(
-                "model.loss: the flow_matching term needs a flow-family network (model.network: "
-                "flow); this network's output has no velocities"
+                "model.loss: the flow_matching term needs a network that predicts the flow's "
+                "velocity (model.network: flow_velocity); this network's output has no "
+                "velocities (for flow, which predicts the motion, use pose_mse)"
             )
         return self(velocity, wanted, lengths)
 

@@ -1,11 +1,15 @@
-"""``FlowGesture``: a non-autoregressive conditional flow-matching (rectified flow) family.
+"""The flow family's networks: non-autoregressive conditional flow matching (rectified flow).
 
-Training draws a flow time ``t`` and noise ``x0`` per clip and regresses the velocity
-``x1 - x0`` at ``x_t = (1 - t) x0 + t x1`` (``x1``: the motion), with the speech condition
-dropped for some clips (classifier-free guidance) and the first frames of some clips given as
-seed poses. Generation integrates the velocity from noise to motion with an ODE solver chosen
-at the call (steps, solver, guidance); a clip is generated in one pass, or in overlapping
-windows of which each continues the last frames of the one before as its seed poses.
+Training draws a flow time ``t`` and noise ``x0`` per clip and, at ``x_t = (1 - t) x0 + t x1``
+(``x1``: the motion), asks the network for the clean motion (:class:`FlowGesture`, as motion
+diffusion models predict the signal) or for the velocity ``x1 - x0``
+(:class:`VelocityFlowGesture`); the two define the same flow, ``v = (x1 - x_t) / (1 - t)``. The
+speech condition is dropped for some clips (classifier-free guidance) and the first frames of
+some clips are given as seed poses. Generation integrates the velocity from noise to motion
+with an ODE solver chosen at the call (steps, solver, guidance); a clip is generated in one
+pass, or in overlapping windows of which each continues the last frames of the one before: it
+is given the first half of the overlap as seed poses and fades from the old frames to its own
+over the second half.
 """
 
 from __future__ import annotations
@@ -16,13 +20,14 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import torch
+import torch.nn.functional as F
 from torch import Tensor
 
 from cospeech.config import instantiate
 from cospeech.errors import ConfigError, GenerationOptionError
 from cospeech.models.base import NETWORKS, GestureNetwork
 from cospeech.models.flow.solvers import SOLVERS, ODESolver
-from cospeech.models.flow.velocity import VelocityTransformer
+from cospeech.models.flow.transformer import FlowTransformer
 from cospeech.nn.attention.base import length_mask
 from cospeech.nn.output import GestureOutput
 from cospeech.options import check_range
@@ -30,18 +35,19 @@ from cospeech.options import check_range
 if TYPE_CHECKING:
     from cospeech.losses import WeightedSum
 
-__all__ = ["FlowGesture", "FlowOutput"]
+__all__ = ["FlowGesture", "FlowOutput", "VelocityFlowGesture"]
 
 
 @dataclass
 class FlowOutput(GestureOutput):
-    """A flow network's training output: the motion estimate and the velocities.
+    """A flow network's training output: the motion estimate, and the velocities if predicted.
 
     ``decoder`` and ``postnet`` both hold the estimate of the clean motion at the drawn time,
-    ``x_t + (1 - t) v``, so motion-space loss terms apply to it.
+    so motion-space loss terms (``pose_mse``, ``velocity``, ...) apply to it.
 
     Args:
-        velocity: ``(B, T, C)`` predicted velocity, zero past each length.
+        velocity: ``(B, T, C)`` predicted velocity, zero past each length; None where the
+            network predicts the motion (its velocity is unbounded as ``t`` nears 1).
         velocity_target: ``(B, T, C)`` the flow's velocity ``x1 - x0``, zero past each length.
     """
 
@@ -52,6 +58,12 @@ class FlowOutput(GestureOutput):
 @NETWORKS.register("flow")
 class FlowGesture(GestureNetwork):
     """Speech features to motion by a rectified flow with a local-attention transformer.
+
+    The network predicts the clean motion at every flow time (its loss: ``pose_mse`` on it), so
+    the last step of a solver lands on the network's own estimate, smooth as the motion it
+    learned, rather than on noise the velocity failed to cancel. A subclass changes what it
+    predicts by :meth:`training_output` and :meth:`velocity_of`
+    (:class:`VelocityFlowGesture`).
 
     Args:
         in_dim: Input features per frame (427 for GENEA 2022; the dyadic inputs for 2023).
@@ -101,16 +113,33 @@ class FlowGesture(GestureNetwork):
             raise ConfigError(f"model.network.dim ({dim}) must be a multiple of heads ({heads})")
         self.in_dim, self.out_dim = in_dim, out_dim
         self.p_uncond, self.p_seed, self.seed_frames = p_uncond, p_seed, seed_frames
-        self.velocity = VelocityTransformer(
+        self.transformer = FlowTransformer(
             in_dim, out_dim, dim, layers, heads, radius, ff_dim, conv_kernel, dropout
         )
 
     def default_loss(self, root_channels: int) -> WeightedSum:
-        """The flow-matching loss (velocity MSE); the root needs no term of its own."""
-        from cospeech.losses import WeightedSum
-        from cospeech.models.flow.loss import FlowMatchingLoss
+        """The motion estimate's MSE; the root needs no term of its own."""
+        from cospeech.losses import PoseMSELoss, WeightedSum
 
-        return WeightedSum({"flow_matching": FlowMatchingLoss()})
+        return WeightedSum({"pose_mse": PoseMSELoss()})
+
+    def training_output(
+        self, prediction: Tensor, x: Tensor, t: Tensor, noise: Tensor, targets: Tensor
+    ) -> FlowOutput:
+        """The training output from the network's ``prediction`` at ``x`` (all ``(B, T, C)``).
+
+        Args:
+            prediction: The transformer's output.
+            x: The motion at flow times ``t``.
+            t: ``(B,)`` the flow times.
+            noise: The flow's start ``x0``.
+            targets: Its end ``x1``, the motion.
+        """
+        return FlowOutput(prediction, prediction, None)
+
+    def velocity_of(self, prediction: Tensor, x: Tensor, t: float) -> Tensor:
+        """The flow's velocity at ``x`` and time ``t`` from the network's ``prediction``."""
+        return (prediction - x) / max(1.0 - t, 1e-3)  # a solver never asks at t = 1 itself
 
     # -- training ---------------------------------------------------------------------------
     def forward(
@@ -121,7 +150,7 @@ class FlowGesture(GestureNetwork):
         teacher_forcing: float = 1.0,
         generator: torch.Generator | None = None,
     ) -> FlowOutput:
-        """One flow-matching pass: velocities at a random time of each clip's flow.
+        """One flow-matching pass: the prediction at a random time of each clip's flow.
 
         Args:
             inputs: ``(B, T, in_dim)`` features.
@@ -146,13 +175,11 @@ class FlowGesture(GestureNetwork):
         count = torch.where(seeded, count, 0)
         seed_mask = (torch.arange(frames, device=device)[None] < count[:, None])[..., None]
         x = (1 - t)[:, None, None] * noise + t[:, None, None] * targets
-        condition = self.velocity.encode_condition(inputs, drop)
-        v = self.velocity(
-            x, t, condition, targets, seed_mask.to(dtype), valid, self.velocity.bias(valid)
-        )
+        net = self.transformer
+        condition = net.encode_condition(inputs, drop)
+        prediction = net(x, t, condition, targets, seed_mask.to(dtype), valid, net.bias(valid))
         keep = valid[..., None].to(dtype)
-        estimate = (x + (1 - t)[:, None, None] * v) * keep
-        return FlowOutput(estimate, estimate, None, v * keep, (targets - noise) * keep)
+        return self.training_output(prediction, x * keep, t, noise * keep, targets * keep)
 
     # -- generation -------------------------------------------------------------------------
     @torch.no_grad()
@@ -204,16 +231,24 @@ class FlowGesture(GestureNetwork):
             ]
         motion = inputs.new_zeros(batch, frames, self.out_dim)
         for start, stop in _windows(frames, window, overlap):
-            given = 0 if start == 0 else overlap
+            # A window after the first is given the first half of its overlap as seed poses and
+            # fades from the old frames to its own over the second half: where the seeds end,
+            # its motion bends a little, and the old frames still carry the motion there.
+            given = 0 if start == 0 else max(1, overlap // 2)
             seed_mask = torch.zeros(
                 batch, stop - start, 1, dtype=inputs.dtype, device=inputs.device
             )
             seed_mask[:, :given] = 1
             span = (lengths - start).clamp(0, stop - start)
-            motion[:, start:stop] = self._sample(
+            new = self._sample(
                 inputs[:, start:stop], span, motion[:, start:stop], seed_mask, steps, ode,
                 guidance, generators,
             )  # fmt: skip
+            if start:
+                old = motion[:, start : start + overlap]
+                fade = F.pad(_smootherstep(overlap - given, inputs), (given, 0))[None, :, None]
+                new[:, :overlap] = (1 - fade) * old + fade * new[:, :overlap]
+            motion[:, start:stop] = new
         motion = motion * length_mask(lengths, frames)[..., None].to(motion.dtype)
         return GestureOutput(motion, motion, None)
 
@@ -263,8 +298,8 @@ class FlowGesture(GestureNetwork):
         guidance: float,
         generators: list[torch.Generator] | None,
     ) -> Tensor:
-        """One window: noise integrated to motion, the seed frames kept on their flow path."""
-        net = self.velocity
+        """One window: noise integrated to motion, given the seed poses where ``seed_mask``."""
+        net = self.transformer
         batch = features.shape[0]
         valid = length_mask(lengths, features.shape[1])
         bias = net.bias(valid)
@@ -273,29 +308,55 @@ class FlowGesture(GestureNetwork):
         if guidance != 1.0:
             dropped = torch.ones(batch, dtype=torch.bool, device=features.device)
             unconditional = net.encode_condition(features, dropped)
-        if guidance not in (0.0, 1.0):  # both velocities in one pass of a doubled batch
+        if guidance not in (0.0, 1.0):  # both predictions in one pass of a doubled batch
             doubled = [torch.cat([b, b]) for b in bias]
             both = torch.cat([conditional, unconditional])
             seed2, mask2, valid2 = (torch.cat([v, v]) for v in (seed, seed_mask, valid))
 
         def velocity(x: Tensor, t: float) -> Tensor:
+            # Guidance mixes the predictions; the velocity is linear in them, so either way.
             if guidance in (0.0, 1.0):
                 condition = conditional if guidance == 1.0 else unconditional
                 times = x.new_full((batch,), t)
-                return net(x, times, condition, seed, seed_mask, valid, bias)
-            times = x.new_full((2 * batch,), t)
-            v = net(torch.cat([x, x]), times, both, seed2, mask2, valid2, doubled)
-            v_cond, v_uncond = v.chunk(2)
-            return v_uncond + guidance * (v_cond - v_uncond)
+                prediction = net(x, times, condition, seed, seed_mask, valid, bias)
+            else:
+                times = x.new_full((2 * batch,), t)
+                pair = net(torch.cat([x, x]), times, both, seed2, mask2, valid2, doubled)
+                cond, uncond = pair.chunk(2)
+                prediction = uncond + guidance * (cond - uncond)
+            return self.velocity_of(prediction, x, t)
 
-        known = seed_mask.bool()
         x = noise
         for i in range(steps):
-            t = i / steps
-            x = torch.where(known, (1 - t) * noise + t * seed, x)
-            x = solver.step(velocity, x, t, 1.0 / steps)
-        x = torch.where(known, seed, x)
+            x = solver.step(velocity, x, i / steps, 1.0 / steps)
         return x * valid[..., None].to(x.dtype)
+
+
+@NETWORKS.register("flow_velocity")
+class VelocityFlowGesture(FlowGesture):
+    """The flow family in its textbook form: the network predicts the velocity ``x1 - x0``.
+
+    Trained by ``flow_matching`` (the velocity's MSE); its motion estimate for motion-space
+    terms is ``x_t + (1 - t) v``. Same arguments as :class:`FlowGesture`. Its final solver
+    step adds what is left of the noise the velocity failed to cancel, so its motion is rougher
+    than :class:`FlowGesture`'s at the same training budget (``benchmarks/RESULTS.md``).
+    """
+
+    def default_loss(self, root_channels: int) -> WeightedSum:
+        """The flow-matching loss (the velocity's MSE)."""
+        from cospeech.losses import WeightedSum
+        from cospeech.models.flow.loss import FlowMatchingLoss
+
+        return WeightedSum({"flow_matching": FlowMatchingLoss()})
+
+    def training_output(  # noqa: D102
+        self, prediction: Tensor, x: Tensor, t: Tensor, noise: Tensor, targets: Tensor
+    ) -> FlowOutput:
+        estimate = x + (1 - t)[:, None, None] * prediction
+        return FlowOutput(estimate, estimate, None, prediction, targets - noise)
+
+    def velocity_of(self, prediction: Tensor, x: Tensor, t: float) -> Tensor:  # noqa: D102
+        return prediction
 
 
 def _noise(like: Tensor, lengths: Tensor, generators: list[torch.Generator] | None) -> Tensor:
@@ -323,3 +384,9 @@ def _windows(frames: int, window: int | None, overlap: int) -> list[tuple[int, i
         if stop == frames:
             return spans
         start = stop - overlap
+
+
+def _smootherstep(frames: int, like: Tensor) -> Tensor:
+    """``frames`` weights rising from 0 to 1, flat at both ends: a cross-fade adds no jerk."""
+    u = torch.arange(1, frames + 1, device=like.device, dtype=like.dtype) / (frames + 1)
+    return u**3 * (u * (6 * u - 15) + 10)

@@ -1,4 +1,4 @@
-"""The flow family's velocity network: a conv + transformer over motion frames (pure torch).
+"""The flow family's network: a conv + transformer over motion frames (pure torch).
 
 Every frame attends to the frames within ``radius`` of it, with a learned bias per head and
 offset and no absolute positions, so the network is the same at every place of a clip: trained
@@ -16,7 +16,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-__all__ = ["LocalSelfAttention", "VelocityTransformer", "time_embedding"]
+__all__ = ["FlowTransformer", "LocalSelfAttention", "time_embedding"]
 
 # A large finite value rather than -inf: a query whose keys are all padding (past a clip's
 # end) then gets a uniform softmax, not NaN; its output is masked away anyway.
@@ -114,8 +114,11 @@ class _Block(nn.Module):
         return x + self.drop(self.ff(self.norm2(x)))
 
 
-class VelocityTransformer(nn.Module):
-    """The velocity ``v(x_t, t | speech, seed poses)`` of a rectified flow over motion.
+class FlowTransformer(nn.Module):
+    """``f(x_t, t | speech, seed poses)``: what a flow network predicts at ``x_t`` (per frame).
+
+    :class:`~cospeech.models.flow.FlowGesture` reads it as the clean motion,
+    :class:`~cospeech.models.flow.VelocityFlowGesture` as the velocity.
 
     The frame's noisy motion, its seed pose (where one is given: the frames a window continues)
     and the seed mask are projected and added to the frame's projected speech features (or a
@@ -161,7 +164,7 @@ class VelocityTransformer(nn.Module):
         )
         self.norm = nn.LayerNorm(dim)
         self.head = nn.Linear(dim, out_dim)
-        nn.init.zeros_(self.head.weight)  # starts as v = 0: a stable first step
+        nn.init.zeros_(self.head.weight)  # starts at zero: the mean pose (z-scored motion)
         nn.init.zeros_(self.head.bias)
 
     def bias(self, valid: Tensor) -> list[Tensor]:
@@ -175,7 +178,7 @@ class VelocityTransformer(nn.Module):
 
         Args:
             features: The frames' input features.
-            drop: ``(B,)`` True where the condition is dropped (unconditional velocity).
+            drop: ``(B,)`` True where the condition is dropped (the unconditional prediction).
         """
         condition = self.condition_drop(self.condition(features))
         if drop is not None:
@@ -192,7 +195,7 @@ class VelocityTransformer(nn.Module):
         valid: Tensor,
         bias: list[Tensor],
     ) -> Tensor:
-        """The velocity at ``x``.
+        """The prediction at ``x``.
 
         Args:
             x: ``(B, T, out_dim)`` motion at flow time ``t``.
