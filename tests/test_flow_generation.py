@@ -69,9 +69,11 @@ def test_the_command_line_sets_the_sampler(flow_checkpoint, clip, tmp_path):
     [
         (True, ["--no-dropout"], "--no-dropout: generation option 'prenet_dropout'"),
         (True, ["--solver", "rk9"], "--solver: unknown ODE solver 'rk9'"),
-        (True, ["--window", "10"], "--window: window: expected more frames than the overlap"),
+        (True, ["--window", "10"], "--window: expected more frames than the overlap (15)"),
+        (True, ["--overlap", "999"], "--overlap: expected 1 to the network's seed_frames (15)"),
         (False, ["--steps", "3"], "--steps: generation option 'steps': the tacotron2 family"),
-        (True, ["--quantize", "int8"], "the flow family has no quantised form"),
+        (True, ["--quantize", "int8"], "--quantize: the flow family has no quantised form"),
+        (True, ["--guidance", "-1"], "argument --guidance: expected a number from 0 to 1000"),
     ],
 )
 def test_options_the_family_does_not_take_are_usage_errors(
@@ -83,6 +85,6 @@ def test_options_the_family_does_not_take_are_usage_errors(
         ["generate", "--checkpoint", str(checkpoint), "--wav", str(clip.wav), "-o", str(out), *flag]
     )
     err = capsys.readouterr().err
-    assert code in (1, 2) and says in err, err
+    assert code == 2 and says in err, err
     assert len(err.strip().splitlines()) == 1, err
     assert not out.exists()

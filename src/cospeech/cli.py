@@ -233,7 +233,8 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         )
     except GenerationOptionError as exc:
         flag = "--no-dropout" if exc.option == "prenet_dropout" else _flag(exc.option)
-        raise UsageError(f"{flag}: {exc}") from exc
+        message = str(exc).removeprefix(f"{exc.option}: ")  # the flag names it already
+        raise UsageError(f"{flag}: {message}") from exc
     _check_speakers(args, generator.n_speakers)
     who = _speaker_note(args)
     if folder:
@@ -553,7 +554,10 @@ def build_parser() -> argparse.ArgumentParser:
     flow.add_argument("--steps", type=count(1, 10**5), help="ODE solver steps (10)")
     flow.add_argument("--solver", help="ODE solver: euler (default), midpoint, or your own")
     flow.add_argument(
-        "--guidance", type=real(-1e3, 1e3), help="classifier-free guidance scale (1: none)"
+        "--guidance",
+        type=real(0, 1e3),
+        help="classifier-free guidance scale: 1 the speech-conditioned prediction alone, 0 none "
+        "of the speech, above 1 stronger",
     )
     flow.add_argument(
         "--window", type=count(2, 10**7), help="frames per window (default: one pass)"

@@ -189,6 +189,8 @@ def test_generation_options_are_checked_with_the_family_named():
         net.generate(inputs, window=5, overlap=5)
     with pytest.raises(ConfigError, match="steps"):
         net.generate(inputs, steps=0)
+    with pytest.raises(GenerationOptionError, match="guidance: expected a finite number, 0 or"):
+        net.generate(inputs, guidance=-1.0)
     with pytest.raises(GenerationOptionError, match="euler, midpoint"):
         net.generate(inputs, solver="rk9")
     with pytest.raises(ConfigError, match="no quantised form"):

@@ -21,7 +21,7 @@ import torch
 from torch import Tensor, nn
 
 from cospeech.config import instantiate, to_container
-from cospeech.errors import ConfigError, GenerationOptionError
+from cospeech.errors import GenerationOptionError
 from cospeech.nn.output import GestureOutput
 from cospeech.parts import Part
 from cospeech.registry import Registry
@@ -107,9 +107,11 @@ class GestureNetwork(Part, nn.Module, ABC):
         """This network with quantised layers for faster CPU generation (``"int8"``).
 
         Raises:
-            ConfigError: The family has no quantised execution.
+            GenerationOptionError: The family has no quantised execution (option ``quantize``).
         """
-        raise ConfigError(f"quantize={mode!r}: the {self.family()} family has no quantised form")
+        raise GenerationOptionError(
+            f"quantize: the {self.family()} family has no quantised form ({mode!r})", "quantize"
+        )
 
     @classmethod
     def family(cls) -> str:

@@ -268,8 +268,8 @@ class FlowGesture(GestureNetwork):
         overlap, window, guidance = chosen["overlap"], chosen["window"], chosen["guidance"]
         checks = (
             ("steps", whole(chosen["steps"], 1, 100_000), "a whole number of steps, 1 or more"),
-            ("guidance", isinstance(guidance, int | float) and math.isfinite(guidance),
-             "a finite number"),
+            ("guidance", isinstance(guidance, int | float) and math.isfinite(guidance)
+             and guidance >= 0, "a finite number, 0 or more"),
             ("overlap", whole(overlap, 1, self.seed_frames),
              f"1 to the network's seed_frames ({self.seed_frames}) frames"),
             ("window", window is None or whole(window, overlap + 1, math.inf),
