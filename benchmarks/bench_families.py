@@ -138,7 +138,7 @@ def seams(
     items = dataset_inputs(corpus, "val")[0]
     stride = window - overlap
     for name, smoothing in (("raw", None), ("smoothed", "recipe")):
-        found: dict[str, list[tuple[float, float, float]]] = {"seam": [], "one pass": [], "mid": []}
+        found: dict[str, list[tuple[float, float, float]]] = {}  # kind of place: values
         for seed in range(seeds):
             for options in ({"window": window, "overlap": overlap}, {}):
                 generator = Generator.from_checkpoint(
@@ -149,30 +149,24 @@ def seams(
                     values = generator.representation.encode(generator.generate_many([item])[0])
                     jerk = np.linalg.norm(np.diff(values, n=3, axis=0), axis=1)  # t..t+3
                     jerk /= jerk.mean()
-                    starts = [s for s in range(stride, len(jerk) - overlap, stride)]
-                    spans = {
-                        "seam" if options else "one pass": starts,
-                        **({"mid": [s + stride // 2 for s in starts]} if options else {}),
-                    }
+                    starts = list(range(stride, len(jerk) - overlap, stride))
+                    spans = (
+                        {"windowed": starts, "mid-window": [s + stride // 2 for s in starts]}
+                        if options
+                        else {"one pass, same frames": starts}
+                    )
                     for kind, at in spans.items():
                         regions = [jerk[s - 3 : s + overlap] for s in at if s + overlap < len(jerk)]
-                        found[kind] += [
+                        found.setdefault(kind, []).extend(
                             (r.mean(), r.max(), r[overlap : overlap + 3].mean()) for r in regions
-                        ]
-        mean, peak, last = (
-            {k: float(np.mean([v[i] for v in found[k]])) for k in found} for i in (0, 1, 2)
-        )
+                        )
         out[name] = {
-            "handover jerk / mean jerk": mean["seam"],
-            "  control: the same frames in one pass": mean["one pass"],
-            "  control: mid-window": mean["mid"],
-            "peak jerk in a handover / mean jerk": peak["seam"],
-            "  control: the same frames in one pass ": peak["one pass"],
-            "  control: mid-window ": peak["mid"],
-            "jerk into the first frame past the overlap / mean jerk": last["seam"],
-            "  control: the same frames in one pass  ": last["one pass"],
-            "  control: mid-window  ": last["mid"],
-        }
+            statistic: {kind: float(np.mean([v[i] for v in rows])) for kind, rows in found.items()}
+            for i, statistic in enumerate(
+                ("mean jerk over a handover", "peak jerk in a handover",
+                 "jerk into the first frame past the overlap")
+            )
+        }  # fmt: skip
     return out
 
 

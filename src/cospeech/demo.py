@@ -18,7 +18,7 @@ import numpy as np
 
 from cospeech.data.datamodule import GestureDataModule
 from cospeech.data.synthetic import write_synthetic_corpus
-from cospeech.generate import Generator, dataset_inputs
+from cospeech.generate import GenerationInput, Generator, dataset_inputs
 
 __all__ = ["DemoResult", "heldout_error", "run_demo"]
 
@@ -39,18 +39,24 @@ class DemoResult:
 
 
 def heldout_error(
-    generator: Generator, corpus: Path, cache: Path, split: str = "val"
+    generator: Generator,
+    corpus: Path,
+    cache: Path,
+    split: str = "val",
+    inputs: list[GenerationInput] | None = None,
 ) -> tuple[float, float]:
     """Joint-channel MSE of free-running generation on ``split``, and of the training mean pose.
 
     Both in the representation's units (exp-map radians), root translation excluded.
+    ``inputs`` (default: each clip's own speech) are generated instead, each compared with the
+    natural motion of the clip its ``label`` names.
     """
     data = GestureDataModule(str(cache), train_splits=["trn"], val_splits=[split], normalize=False)
     data.setup()
     train = [c.motion for c in data.clips["trn"] if c.motion is not None]
     mean_pose = np.concatenate(train).mean(axis=0)
     clips = {c.name: c for c in data.clips[split] if c.motion is not None}
-    items = [item for item in dataset_inputs(corpus, split)[0] if item.label in clips]
+    items = [i for i in inputs or dataset_inputs(corpus, split)[0] if i.label in clips]
     rep = generator.representation
     joints = slice(0, rep.dim - (3 if rep.root_slice is not None else 0))
     model, baseline = [], []

@@ -2,7 +2,6 @@
 
 import numpy as np
 
-from cospeech.data.datamodule import GestureDataModule
 from cospeech.demo import heldout_error
 from cospeech.generate import GenerationInput, Generator, dataset_inputs
 
@@ -16,10 +15,7 @@ def test_tiny_recipe_free_running_beats_the_mean_pose(corpus, cache, tiny_checkp
 def test_tiny_flow_follows_its_own_speech_and_beats_the_mean_pose(
     corpus, cache, tiny_flow_checkpoint
 ):
-    data = GestureDataModule(str(cache), train_splits=["trn"], val_splits=["val"], normalize=False)
-    data.setup()
-    natural = {c.name: c.motion for c in data.clips["val"]}
-    items = [i for i in dataset_inputs(corpus, "val")[0] if i.label in natural]
+    items = dataset_inputs(corpus, "val")[0]
     # Each clip's speech swapped for the next clip's, its natural motion kept as the reference.
     swapped = [
         GenerationInput(b.wav, b.tsv, b.speaker, a.label)
@@ -31,14 +27,7 @@ def test_tiny_flow_follows_its_own_speech_and_beats_the_mean_pose(
         mse, baseline = heldout_error(generator, corpus, cache)
         own.append(mse)
         mean_pose.append(baseline)
-        rep = generator.representation
-        joints = slice(0, rep.dim - 3)
-        for item, motion in zip(swapped, generator.generate_many(swapped), strict=True):
-            reference = natural[item.label]
-            n = min(len(reference), motion.n_frames)
-            other.append(
-                float(np.mean((rep.encode(motion)[:n, joints] - reference[:n, joints]) ** 2))
-            )
+        other.append(heldout_error(generator, corpus, cache, inputs=swapped)[0])
     assert np.mean(own) < 0.8 * np.mean(mean_pose), (own, mean_pose)
     assert np.mean(own) < 0.8 * np.mean(other), (own, other)
     # Guidance 0 (no speech) and 1 give other motion.
