@@ -20,8 +20,10 @@ def attention(name: str):
     if name not in ("content", "stepwise_monotonic"):
         kwargs["n_filters"] = 4
         kwargs["kernel_size"] = 7
-    if name == "locality_constrained":
+    if name in ("locality_constrained", "locality_lookahead"):
         kwargs["window"] = 5
+    if name == "locality_lookahead":
+        kwargs["lookahead"] = 2
     return ATTENTIONS.get(name)(ATTENTION_RNN, ENCODER, **kwargs)
 
 

@@ -16,7 +16,7 @@ def attention(name: str):  # type: ignore[no-untyped-def]
     kwargs = {"attention_dim": 8}
     if name not in ("content", "stepwise_monotonic"):
         kwargs["n_filters"] = 4
-    if name == "locality_constrained":
+    if name in ("locality_constrained", "locality_lookahead"):
         kwargs["window"] = 3
     return ATTENTIONS.get(name)(ATTENTION_RNN, MEMORY, **kwargs)
 

@@ -3,7 +3,12 @@
 import pytest
 import torch
 
-from cospeech.nn.attention import ATTENTIONS, ContentAttention, LocalityConstrainedAttention
+from cospeech.nn.attention import (
+    ATTENTIONS,
+    ContentAttention,
+    LocalityConstrainedAttention,
+    LookaheadLocalityAttention,
+)
 
 Q, D = 12, 10
 
@@ -13,8 +18,10 @@ def make(name):
     kwargs = {"attention_dim": 8}
     if name not in ("content", "stepwise_monotonic"):
         kwargs["n_filters"] = 4
-    if name == "locality_constrained":
+    if name in ("locality_constrained", "locality_lookahead"):
         kwargs["window"] = 5
+    if name == "locality_lookahead":
+        kwargs["lookahead"] = 2
     return cls(Q, D, **kwargs).double()
 
 
@@ -58,23 +65,32 @@ def test_contract(name, training):
     assert queries.grad.abs().sum() > 0
 
 
-def test_locality_weights_stay_in_the_window():
-    att = make("locality_constrained")
+@pytest.mark.parametrize(
+    ("name", "ahead"), [("locality_constrained", 5), ("locality_lookahead", 2)]
+)
+def test_locality_weights_stay_in_the_window(name, ahead):
+    att = make(name)
     memory = torch.randn(2, 30, D, dtype=torch.float64)
     lengths = torch.tensor([30, 12])
     _, weights = run(att, memory, lengths, 30, torch.randn(2, 30, Q, dtype=torch.float64))
     for t in range(30):
         for b, n in enumerate(lengths.tolist()):
-            first, last = min(max(t - 5, 0), n - 1), min(t + 5, n - 1)
+            first = min(max(t - 5, 0), n - 1)
+            last = max(min(t + ahead, n - 1), first)
             outside = torch.ones(30, dtype=torch.bool)
             outside[first : last + 1] = False
             assert not weights[b, t, outside].any(), (b, t)
 
 
-@pytest.mark.parametrize("window", [1, 5, 30])
-def test_sliced_window_equals_the_masked_full_length_computation(window):
+@pytest.mark.parametrize(
+    ("window", "ahead"), [(1, None), (5, None), (30, None), (5, 0), (4, 1), (2, 7)], ids=str
+)
+def test_sliced_window_equals_the_masked_full_length_computation(window, ahead):
     torch.manual_seed(1)
-    att = LocalityConstrainedAttention(Q, D, 8, 4, 31, window=window).double()
+    if ahead is None:
+        att = LocalityConstrainedAttention(Q, D, 8, 4, 31, window=window).double()
+    else:
+        att = LookaheadLocalityAttention(Q, D, 8, 4, 31, window=window, lookahead=ahead).double()
     memory = torch.randn(3, 80, D, dtype=torch.float64)
     lengths = torch.tensor([80, 50, 7])
     processed = att.process_memory(memory)
@@ -104,3 +120,25 @@ def test_monotonic_variants_never_move_back_or_skip(name, training):
     assert (first[:, 1:] >= first[:, :-1]).all()  # nothing moves back
     assert (last[:, 1:] - last[:, :-1] <= 1).all()  # nothing skips ahead
     assert (last[:, 0] <= 1).all()  # they start on the first frame
+
+
+@pytest.mark.parametrize("lookahead", [-1, 1.5, True])
+def test_lookahead_must_be_frames(lookahead):
+    with pytest.raises(ValueError, match="lookahead"):
+        LookaheadLocalityAttention(Q, D, lookahead=lookahead)
+
+
+def test_lookahead_attention_reads_no_frame_past_its_lookahead():
+    """Changing the memory past t + A changes nothing up to step t (what streaming relies on)."""
+    torch.manual_seed(3)
+    att = LookaheadLocalityAttention(Q, D, 8, 4, 7, window=4, lookahead=1).double().eval()
+    memory = torch.randn(1, 20, D, dtype=torch.float64)
+    queries = torch.randn(1, 20, Q, dtype=torch.float64)
+    lengths = torch.tensor([20])
+    contexts, weights = run(att, memory, lengths, 20, queries)
+    changed = memory.clone()
+    changed[:, 12:] += 1.0
+    contexts2, weights2 = run(att, changed, lengths, 20, queries)
+    torch.testing.assert_close(contexts[:, :11], contexts2[:, :11], atol=0, rtol=0)
+    torch.testing.assert_close(weights[:, :11], weights2[:, :11], atol=0, rtol=0)
+    assert not torch.allclose(contexts[:, 11], contexts2[:, 11])

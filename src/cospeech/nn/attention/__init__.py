@@ -1,7 +1,8 @@
 """Attention variants for the decoder; add one by subclassing :class:`Attention` and registering it.
 
 Registered: ``content``, ``location_sensitive``, ``locality_constrained`` (the preset),
-``forward``, ``stepwise_monotonic``.
+``locality_lookahead`` (its window with a bounded look-ahead, for streaming), ``forward``,
+``stepwise_monotonic``.
 """
 
 from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
@@ -9,6 +10,7 @@ from cospeech.nn.attention.location import (
     ContentAttention,
     LocalityConstrainedAttention,
     LocationSensitiveAttention,
+    LookaheadLocalityAttention,
 )
 from cospeech.nn.attention.monotonic import ForwardAttention, StepwiseMonotonicAttention
 
@@ -20,6 +22,7 @@ __all__ = [
     "ForwardAttention",
     "LocalityConstrainedAttention",
     "LocationSensitiveAttention",
+    "LookaheadLocalityAttention",
     "StepwiseMonotonicAttention",
     "length_mask",
 ]

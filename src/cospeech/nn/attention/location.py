@@ -127,6 +127,11 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         super().__init__(query_dim, memory_dim, attention_dim, n_filters, kernel_size)
         self.window = window
 
+    @property
+    def ahead(self) -> int:
+        """Encoder frames the window reaches past the step (``W``: symmetric)."""
+        return self.window
+
     def process_memory(self, memory: Tensor) -> WindowedMemory:
         """The processed memory and the memory, which each step reads its window of.
 
@@ -140,7 +145,9 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
 
     def windowed(self, keys: WindowSource, values: WindowSource) -> WindowedMemory:
         """A sequence's :class:`WindowedMemory` over its ``keys`` and ``values`` sources."""
-        return WindowedMemory(keys, values, self.location_kernel(), self.window, self.halo)
+        return WindowedMemory(
+            keys, values, self.location_kernel(), self.window, self.halo, ahead=self.ahead
+        )
 
     def inference_run(self, memory: Tensor, lengths: Tensor) -> SlidingWindowRun:
         """The window slid along buffers allocated once per sequence (no autograd)."""
@@ -159,7 +166,7 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
 
     def bounds(self, lengths: Tensor, step: int) -> tuple[Tensor, Tensor]:
         """``(first, last)`` allowed encoder frame of every item, ``(B,)`` each."""
-        first, last = window_bounds(lengths.new_tensor([step]), lengths, self.window)
+        first, last = window_bounds(lengths.new_tensor([step]), lengths, self.window, self.ahead)
         return first[0], last[0]
 
     def allowed(self, lengths: Tensor, step: int, max_len: int) -> Tensor:  # noqa: D102
@@ -192,3 +199,41 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         context = torch.bmm(window_weights[:, None, :], values).squeeze(1)
         weights = at.spread(window_weights, max_len)
         return context, weights, AttentionState(weights, state.cumulative + weights)
+
+
+@ATTENTIONS.register("locality_lookahead")
+class LookaheadLocalityAttention(LocalityConstrainedAttention):
+    """:class:`LocalityConstrainedAttention` over ``[t - W, t + A]``: a bounded look-ahead.
+
+    Step ``t`` reads no encoder frame past ``t + A``, so a streaming decoder can take it as soon
+    as the encoder has given that frame (the ``realtime`` recipe: ``A`` = 1). At ``A = W`` it is
+    the preset's window.
+
+    Args:
+        query_dim: Size of the query.
+        memory_dim: Size of the encoder outputs.
+        attention_dim: Hidden size.
+        n_filters: Location filters.
+        kernel_size: Location kernel.
+        window: ``W``, frames behind the step.
+        lookahead: ``A``, frames ahead of it (0: none).
+    """
+
+    def __init__(
+        self,
+        query_dim: int,
+        memory_dim: int,
+        attention_dim: int = 128,
+        n_filters: int = 32,
+        kernel_size: int = 31,
+        window: int = 30,
+        lookahead: int = 1,
+    ) -> None:
+        super().__init__(query_dim, memory_dim, attention_dim, n_filters, kernel_size, window)
+        if isinstance(lookahead, bool) or not isinstance(lookahead, int) or lookahead < 0:
+            raise ValueError(f"lookahead must be a whole number of frames >= 0, got {lookahead!r}")
+        self.lookahead = lookahead
+
+    @property
+    def ahead(self) -> int:
+        return self.lookahead

@@ -45,8 +45,8 @@ class SlidingWindowRun:
     ) -> None:
         batch, max_len, _ = memory.shape
         self.attention, self.memory, self.lengths = attention, memory, lengths
-        self.window, halo = attention.window, attention.halo
-        self.max_len, self.width, self.taps = max_len, 2 * self.window + 1, 2 * halo + 1
+        self.window, self.ahead, halo = attention.window, attention.ahead, attention.halo
+        self.max_len, self.width, self.taps = max_len, self.window + self.ahead + 1, 2 * halo + 1
         width, taps = self.width, self.taps
         self.keys = attention.memory(memory)  # (B, T_in, A)
         kernel = attention.location_kernel()
@@ -91,7 +91,7 @@ class SlidingWindowRun:
         hidden.add_(self.query_row).tanh_()
         torch.matmul(hidden, self.v, out=energies)
         # Frames past the window's end (early steps) or past an item's last frame get no weight.
-        end = step + self.window - first
+        end = step + self.ahead - first
         if end < width - 1:
             energies[:, end + 1 :] = -torch.inf
         if not self.uniform and first + width > self.shortest:

@@ -64,24 +64,35 @@ class StepWindow(NamedTuple):
         return full.scatter_add(1, self.frames, window_weights)
 
 
-def window_bounds(steps: Tensor, lengths: Tensor, window: int) -> tuple[Tensor, Tensor]:
+def window_bounds(
+    steps: Tensor, lengths: Tensor, window: int, ahead: int | None = None
+) -> tuple[Tensor, Tensor]:
     """``(first, last)`` allowed frame of each step ``(S,)`` and item ``(B,)``: ``(S, B)`` each.
 
     Step ``t`` of an item of ``L`` frames attends to ``[min(max(t - W, 0), L - 1),
-    min(t + W, L - 1)]`` (the seed's window: past the end it shrinks onto the last frames).
+    max(min(t + A, L - 1), first)]`` (the seed's window, ``A = W``: past the end it shrinks onto
+    the last frames). ``ahead`` is ``A`` (default ``W``).
     """
+    ahead = window if ahead is None else ahead
     last_valid = (lengths - 1)[None, :]  # (1, B)
     steps = steps[:, None]
     first = torch.minimum((steps - window).clamp(min=0), last_valid)
-    return first, torch.maximum(torch.minimum(steps + window, last_valid), first)
+    return first, torch.maximum(torch.minimum(steps + ahead, last_valid), first)
 
 
 def step_windows(
-    steps: Tensor, lengths: Tensor, window: int, halo: int, max_len: int, dtype: torch.dtype
+    steps: Tensor,
+    lengths: Tensor,
+    window: int,
+    halo: int,
+    max_len: int,
+    dtype: torch.dtype,
+    ahead: int | None = None,
 ) -> StepWindow:
     """The windows (:func:`window_bounds`) of ``steps`` ``(S,)``, each field ``(S, B, ...)``."""
-    first, last = window_bounds(steps, lengths, window)
-    width = 2 * window + 1
+    ahead = window if ahead is None else ahead
+    first, last = window_bounds(steps, lengths, window, ahead)
+    width = window + ahead + 1
     positions = first[..., None] + torch.arange(width, device=lengths.device)  # (S, B, width)
     index = positions.clamp(max=max_len - 1)
     offsets = torch.arange(len(lengths), device=lengths.device)[:, None] * max_len
@@ -99,7 +110,7 @@ class StepSlice(NamedTuple):
 
     Attributes:
         start: The window's first frame (``max(t - W, 0)`` for every item).
-        width: Its frames, ``min(2 W + 1, T_in - start)``.
+        width: Its frames, ``min(W + A + 1, T_in - start)``.
         blocked: ``(B, width)`` 0 on the allowed frames, -inf past each item's window end.
         halo: Frames the location kernel reaches each side.
     """
@@ -148,10 +159,11 @@ class WindowedMemory:
         values: The memory ``(B, T_in, D)``, likewise.
         kernel: ``(2 * kernel_size, A)`` the location convolution and its dense layer as one
             matrix over a frame's patch of previous and cumulative weights.
-        window: ``W``, frames each side.
+        window: ``W``, frames behind the step.
         halo: Frames the location kernel reaches each side.
         block: Steps whose windows are computed together (bounds the tables' memory: a block
-            holds ``block * B * (10 W + 4 halo + 5)`` numbers).
+            holds about ``block * B * (5 (W + A) + 4 halo + 5)`` numbers).
+        ahead: ``A``, frames ahead of the step (None: ``W``, the symmetric window).
     """
 
     keys: WindowSource
@@ -160,6 +172,7 @@ class WindowedMemory:
     window: int
     halo: int
     block: int = 256
+    ahead: int | None = None
     _key: tuple[Tensor, int] | None = field(default=None, repr=False)
     _windows: StepWindow | None = field(default=None, repr=False)
     _shortest: int = field(default=0, repr=False)
@@ -180,12 +193,15 @@ class WindowedMemory:
             self._shortest = int(lengths.min())  # one host sync per sequence
         if sequence or self._key is None or self._key[1] != start:
             steps = torch.arange(start, start + self.block, device=lengths.device)
-            self._windows = step_windows(steps, lengths, self.window, self.halo, max_len, dtype)
+            self._windows = step_windows(
+                steps, lengths, self.window, self.halo, max_len, dtype, self.ahead
+            )
             self._key = (lengths, start)
         assert self._windows is not None
         if step <= self._shortest - 1 + self.window:
             first = max(step - self.window, 0)
-            width = min(2 * self.window + 1, max_len - first)
+            ahead = self.window if self.ahead is None else self.ahead
+            width = min(self.window + ahead + 1, max_len - first)
             blocked = self._windows.blocked[step - start, :, :width]
             return StepSlice(first, width, blocked, self.halo)
         return StepWindow(*(table[step - start] for table in self._windows))
