@@ -96,7 +96,8 @@ def test_a_parts_arguments_are_listed(capsys):
         (
             ["--model.network.attention", "fancy"],
             "unknown attention 'fancy'; registered: content, forward, locality_constrained, "
-            "location_sensitive, stepwise_monotonic (or give a dotted class path)",
+            "locality_lookahead, location_sensitive, stepwise_monotonic (or give a dotted class "
+            "path)",
         ),
         (["--data.batch_size", "x"], "data.batch_size: expected int. Got value: x"),
     ],

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import re
 import signal
 import sys
@@ -13,6 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn, TextIO
 
 from cospeech import __version__
+from cospeech.atomic import atomic_path
 from cospeech.errors import (
     ConfigError,
     CospeechError,
@@ -26,6 +28,8 @@ if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
     from cospeech.generate import GenerationInput
 
 
+#: ``--pcm`` of stream (cospeech.stream.PCM_FORMATS, which imports torch).
+PCM_FORMAT_NAMES = ("f32le", "s16le")
 #: ``--joints`` of evaluate and train-fgd (cospeech.metrics.positions.JOINT_SETS, and all).
 JOINTS = ("all", "full", "upper")
 #: ``--protocol`` of evaluate and train-fgd (cospeech.metrics.positions.PROTOCOLS).
@@ -279,6 +283,74 @@ def _speaker_note(args: argparse.Namespace) -> str:
     if args.speaker is None:
         return "no speaker given (speaker features zero)"
     return f"speaker index {args.speaker} (metadata id {args.speaker + 1})"
+
+
+def _cmd_stream(args: argparse.Namespace) -> int:
+    from cospeech.checkpoint import local_path
+    from cospeech.data.clip import load_audio
+    from cospeech.generate import Generator, torch_device
+    from cospeech.motion.bvh_stream import BVHStreamWriter
+    from cospeech.stream import paced_chunks, pcm_chunks
+
+    local_path(args.checkpoint, "--checkpoint")
+    if args.speaker_id is not None:
+        args.speaker = args.speaker_id - 1
+    if args.realtime and args.wav is None:
+        raise UsageError("--realtime paces a --wav file; standard input comes at its own pace")
+    try:
+        device = torch_device(args.device)
+    except ConfigError as exc:
+        raise UsageError(f"--{exc}") from exc
+    out = None if args.out in (None, "-") else output_file(args.out, "-o/--out")
+    generator = Generator.from_checkpoint(args.checkpoint, device=device)
+    _check_speakers(args, generator.n_speakers)
+    rate = generator.sample_rate
+    if args.wav is None and args.rate is not None and args.rate != rate:
+        raise UsageError(
+            f"--rate {args.rate}: the checkpoint's features are at {rate} Hz; send PCM at that "
+            f"rate (e.g. sox ... -r {rate}), or give a --wav file (resampled)"
+        )
+    stream = generator.open_stream(args.speaker, name=Path(args.wav).stem if args.wav else "stdin")
+    chunk = max(1, round(args.chunk_ms / 1000 * rate))
+    if args.wav is not None:
+        audio, _ = load_audio(args.wav, rate)
+        chunks = paced_chunks(audio, rate, chunk, args.realtime)
+    else:
+        chunks = pcm_chunks(sys.stdin.buffer, chunk, args.pcm)
+    latency = 1000 * stream.lookahead_seconds
+    if not args.quiet:
+        print(
+            f"streaming at {rate} Hz in {args.chunk_ms:g}-ms chunks: algorithmic latency "
+            f"{latency + args.chunk_ms:.0f} ms (look-ahead {latency:.0f} ms + a chunk); "
+            f"{_speaker_note(args)}",
+            file=sys.stderr,
+        )
+    skeleton = generator.representation.skeleton
+    with contextlib.ExitStack() as files:
+        if out is None:
+            target = sys.stdout.buffer
+        else:
+            tmp = files.enter_context(atomic_path(out))
+            target = files.enter_context(tmp.open("wb"))
+        writer = BVHStreamWriter(target, skeleton, 1.0 / stream.fps)
+        stopped: BaseException | None = None
+        try:
+            for piece in chunks:
+                writer.write(stream.push(piece).channels)
+        except (KeyboardInterrupt, Terminated) as exc:  # end with the frames so far, valid
+            stopped = exc
+        if stream.features.samples:
+            writer.write(stream.finish().channels)
+        where = "standard output" if out is None else str(out)
+    if not args.quiet or stopped is not None:
+        print(
+            f"{'interrupted: ' if stopped else ''}wrote {writer.frames} frames "
+            f"({writer.frames / stream.fps:.2f} s) to {where}",
+            file=sys.stderr,
+        )
+    if stopped is not None:
+        raise stopped
+    return 0
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
@@ -577,6 +649,47 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_generate)
+    p = sub.add_parser(
+        "stream",
+        help="live speech in, BVH frames out as they are decided (the realtime recipe's models)",
+        description="Streams gestures from live speech with a checkpoint of a streaming network "
+        "(cospeech fit --config realtime). Audio: raw PCM on standard input (mono, the "
+        "checkpoint's sample rate, --pcm), e.g. `arecord -f S16_LE -r 44100 -c 1 | cospeech "
+        "stream --checkpoint X`, or --wav FILE (played at real time with --realtime). Motion: BVH "
+        "on standard output or -o FILE, frame by frame. A file's frame count is kept up to "
+        "date, so it is a valid BVH at every moment; a pipe gets the header without its Frames "
+        "line, then a line per frame. Ctrl-C ends the stream with the frames so far.",
+    )
+    p.add_argument("--checkpoint", required=True, help="the .ckpt file (a streaming network)")
+    p.add_argument("--wav", help="an audio file to stream instead of standard input")
+    p.add_argument(
+        "--realtime", action="store_true", help="feed --wav at the pace it would be heard"
+    )
+    p.add_argument("-o", "--out", help="output .bvh file (default: standard output)")
+    who = p.add_mutually_exclusive_group()
+    who.add_argument("--speaker", type=count(0), help="zero-based speaker index; or:")
+    who.add_argument("--speaker-id", type=count(1), help="the GENEA metadata id, from 1")
+    p.add_argument(
+        "--chunk-ms",
+        type=real(0, 10_000, low_open=True),
+        default=100.0,
+        help="audio per chunk, ms (default: %(default)s)",
+    )
+    p.add_argument(
+        "--pcm",
+        choices=sorted(PCM_FORMAT_NAMES),
+        default="s16le",
+        help="standard input's samples: little-endian int16 or float32 (default: %(default)s)",
+    )
+    p.add_argument(
+        "--rate", type=count(1000, 384_000), help="standard input's sample rate (the checkpoint's)"
+    )
+    p.add_argument("--device", default="cpu", help="torch device (default: %(default)s)")
+    p.add_argument("--quiet", action="store_true", help="no messages but errors")
+    # What _check_speakers and _speaker_note read of generate's options.
+    p.set_defaults(
+        func=_cmd_stream, data=None, interlocutor_speaker=None, interlocutor_speaker_id=None
+    )
     p = sub.add_parser(
         "evaluate",
         help="score generated BVH against natural BVH (jerk, Hellinger, FGD, beats, ...)",

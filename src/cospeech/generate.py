@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
@@ -46,6 +46,9 @@ from cospeech.motion import Motion, MotionRepresentation
 from cospeech.motion.postprocess import savgol_smooth
 from cospeech.plugins import load_entry_points
 from cospeech.registry import registered_only
+
+if TYPE_CHECKING:
+    from cospeech.stream import MotionStream
 
 __all__ = [
     "GenerationInput",
@@ -413,6 +416,39 @@ class Generator:
                 yield item, self.to_motion(values[k, :n], clip.fps, item.label)
                 bar.update()
         bar.close()
+
+    def open_stream(self, speaker: int | None = None, name: str = "stream") -> MotionStream:
+        """A :class:`~cospeech.stream.MotionStream`: push audio chunks, get frames as decided.
+
+        Raises:
+            FeatureError: A feature needs the whole recording (a transcript, Praat's pitch).
+            GenerationError: The network cannot stream (train the ``realtime`` recipe).
+        """
+        from cospeech.stream import MotionStream
+
+        return MotionStream(self, speaker, name)
+
+    def stream(
+        self, chunks: Iterable[NDArray[np.floating]], speaker: int | None = None
+    ) -> Iterator[Motion]:
+        """Motion for live audio: each piece as soon as the chunks so far decide it.
+
+        The pieces joined are :meth:`generate`'s motion for the whole recording, to rounding.
+
+        Args:
+            chunks: Mono float samples at :attr:`sample_rate`, in pieces of any size.
+            speaker: Zero-based speaker index, or None.
+
+        Yields:
+            The frames each chunk decided (chunks that decide none yield nothing), then the
+            last ones once the chunks end.
+        """
+        stream = self.open_stream(speaker)
+        for chunk in chunks:
+            motion = stream.push(chunk)
+            if motion.n_frames:
+                yield motion
+        yield stream.finish()
 
     def generate_to_folder(
         self, items: Sequence[GenerationInput], out: Path_, progress: bool = True

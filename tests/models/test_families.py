@@ -10,6 +10,7 @@ import sys
 import pytest
 import torch
 
+from cospeech.errors import GenerationError
 from cospeech.models import NETWORKS, GestureNetwork, build_network
 from cospeech.parts import part_spec
 
@@ -22,6 +23,7 @@ SMALL = {
     "flow": {"dim": 16, "layers": 1, "heads": 2, "radius": 4, "ff_dim": 16, "seed_frames": 4},
 }  # fmt: skip
 SMALL["flow_velocity"] = SMALL["flow"]
+SMALL["tacotron2_streaming"] = SMALL["tacotron2"]
 
 
 @pytest.mark.parametrize("family", NETWORKS.names())
@@ -49,6 +51,15 @@ def test_every_family_keeps_the_protocol(family):
     for name, default in net.generation_options().items():
         assert parameters[name].default == default
     assert net.check_generation_options(dict(net.generation_options())) is not None
+    # It streams what it generates for the whole clip, or says it cannot.
+    try:
+        stream = net.stream()
+    except GenerationError as exc:
+        assert "cannot stream" in str(exc)
+    else:
+        pieces = [stream.push(inputs[0, :5]), stream.push(inputs[0, 5:]), stream.finish()]
+        whole = net.generate(inputs[:1], seed=3).postnet[0]
+        torch.testing.assert_close(torch.cat(pieces), whole, atol=1e-5, rtol=1e-5)
 
 
 MOVED = {

@@ -2,11 +2,19 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.data.clip import Clip
-from cospeech.features.base import FEATURES, FeatureExtractor, check_size
+from cospeech.features.base import (
+    FEATURES,
+    FeatureExtractor,
+    StreamableExtractor,
+    check_size,
+    frame_hop,
+)
 
 __all__ = ["LogMelExtractor", "MFCCExtractor", "preload_librosa"]
 
@@ -40,13 +48,15 @@ def spectral_sizes(part: str, n_mels: int, n_fft: int) -> tuple[int, int]:
 
 
 def _hop(clip: Clip) -> int:
-    # The seed's hop: int(sr / 30) samples, 1470 at 44.1 kHz.
-    return int(1 / clip.fps * clip.sample_rate)
+    return frame_hop(clip.sample_rate, clip.fps)
 
 
 @FEATURES.register("log_mel")
-class LogMelExtractor(FeatureExtractor):
+class LogMelExtractor(StreamableExtractor):
     """``log(mel power + 1e-10)``: librosa's mel spectrogram, centred frames, one per 1/fps s.
+
+    Streamable: frame ``k`` reads the ``n_fft`` samples centred on ``k * hop`` (the look-ahead
+    is half the window: 46 ms at the preset's 4096 samples at 44.1 kHz).
 
     Args:
         n_mels: Mel bands (64 in the preset).
@@ -63,14 +73,28 @@ class LogMelExtractor(FeatureExtractor):
         return self.n_mels
 
     def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
+        return self._log_mel(clip.audio, clip, center=True)
+
+    def reach(self, sample_rate: int, hop: int) -> tuple[int, int]:  # noqa: D102
+        return self.n_fft // 2, self.n_fft - self.n_fft // 2
+
+    def extract_span(  # noqa: D102
+        self, audio: NDArray[np.float32], first: int, count: int, clip: Clip
+    ) -> NDArray[np.floating]:
+        # Uncentred frames of the span are the centred frames of the clip (the same samples,
+        # the same window and FFT per frame): equal to extract() to rounding.
+        return self._log_mel(audio, clip, center=False)[:count]
+
+    def _log_mel(self, audio: NDArray[np.float32], clip: Clip, center: bool) -> NDArray[Any]:
         import librosa
 
         power = librosa.feature.melspectrogram(
-            y=clip.audio,
+            y=audio,
             sr=clip.sample_rate,
             n_fft=self.n_fft,
             hop_length=_hop(clip),
             n_mels=self.n_mels,
+            center=center,
         )
         log_power: NDArray[np.floating] = np.log(np.abs(power) + 1e-10).T
         return log_power

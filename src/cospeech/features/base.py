@@ -12,7 +12,7 @@ from cospeech.errors import CospeechError
 from cospeech.parts import Part
 from cospeech.registry import Registry
 
-__all__ = ["FEATURES", "FeatureError", "FeatureExtractor"]
+__all__ = ["FEATURES", "FeatureError", "FeatureExtractor", "StreamableExtractor", "frame_hop"]
 
 
 class FeatureError(CospeechError, ValueError):
@@ -85,6 +85,50 @@ class FeatureExtractor(Part, ABC):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(dim={self.dim})"
+
+
+def frame_hop(sample_rate: int, fps: float) -> int:
+    """Samples between frames: the seed's ``int(1 / fps * sample_rate)``, 1470 at 44.1 kHz."""
+    return int(1 / fps * sample_rate)
+
+
+class StreamableExtractor(FeatureExtractor):
+    """An extractor whose frame ``k`` reads only the audio around ``k * hop``: live audio works.
+
+    Frame ``k`` depends on samples ``[k * hop - behind, k * hop + ahead)`` of the audio alone
+    (:meth:`reach`), zero before the first sample and after the last, as centred frames are
+    padded. :class:`~cospeech.features.streaming.FeatureStream` feeds :meth:`extract_span` the
+    audio of the frames it can decide; the offline :meth:`extract` gives the same frames (the
+    default is :meth:`extract_span` over the whole zero-padded clip).
+    """
+
+    @abstractmethod
+    def reach(self, sample_rate: int, hop: int) -> tuple[int, int]:
+        """``(behind, ahead)``: the samples around frame ``k``'s centre that it reads."""
+
+    @abstractmethod
+    def extract_span(
+        self, audio: NDArray[np.float32], first: int, count: int, clip: Clip
+    ) -> NDArray[np.floating]:
+        """Frames ``first .. first + count - 1``, ``(count, dim)``.
+
+        Args:
+            audio: Samples ``[first * hop - behind, (first + count - 1) * hop + ahead)`` of the
+                clip's audio, zeros outside it.
+            first: Index of the first frame (frame 0 may be special: a derivative's start).
+            count: Frames wanted.
+            clip: The clip they belong to, for its sample rate, frame rate and speaker (its
+                ``audio`` is not read).
+        """
+
+    def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
+        hop = frame_hop(clip.sample_rate, clip.fps)
+        behind, ahead = self.reach(clip.sample_rate, hop)
+        count = 1 + len(clip.audio) // hop
+        padded = np.zeros(behind + (count - 1) * hop + ahead, dtype=np.float32)
+        n = min(len(clip.audio), len(padded) - behind)
+        padded[behind : behind + n] = clip.audio[:n]
+        return self.extract_span(padded, 0, count, clip)
 
 
 FEATURES: Registry[FeatureExtractor] = Registry("feature extractor", FeatureExtractor)

@@ -6,14 +6,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.data.clip import Clip
-from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
+from cospeech.features.base import FEATURES, FeatureError, StreamableExtractor
 
 __all__ = ["SpeakerExtractor"]
 
 
 @FEATURES.register("speaker")
-class SpeakerExtractor(FeatureExtractor):
-    """One-hot over ``n_speakers`` (17 for GENEA 2022), the same on every frame.
+class SpeakerExtractor(StreamableExtractor):
+    """One-hot over ``n_speakers`` (17 for GENEA 2022), the same on every frame (streamable).
 
     Args:
         n_speakers: Number of speakers (from the dataset's metadata).
@@ -38,7 +38,23 @@ class SpeakerExtractor(FeatureExtractor):
         return [f"speaker_{i}" for i in range(self.n_speakers)]
 
     def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
-        out = np.zeros((clip.n_frames, self.n_speakers), dtype=np.float32)
+        return self.one_hot(clip, clip.n_frames)
+
+    def reach(self, sample_rate: int, hop: int) -> tuple[int, int]:  # noqa: D102
+        return 0, 0
+
+    def extract_span(  # noqa: D102
+        self, audio: NDArray[np.float32], first: int, count: int, clip: Clip
+    ) -> NDArray[np.floating]:
+        return self.one_hot(clip, count)
+
+    def one_hot(self, clip: Clip, frames: int) -> NDArray[np.float32]:
+        """``(frames, n_speakers)``: the clip's speaker on every frame (zeros without one).
+
+        Raises:
+            FeatureError: No speaker where one is required, or an index out of range.
+        """
+        out = np.zeros((frames, self.n_speakers), dtype=np.float32)
         if clip.speaker is None:
             if self.require_speaker:
                 raise FeatureError(f"clip {clip.name!r} has no speaker id")

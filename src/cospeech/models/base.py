@@ -29,7 +29,26 @@ from cospeech.registry import Registry
 if TYPE_CHECKING:
     from cospeech.losses import WeightedSum
 
-__all__ = ["NETWORKS", "GestureNetwork", "build_network"]
+__all__ = ["NETWORKS", "GestureNetwork", "NetworkStream", "build_network"]
+
+
+class NetworkStream(ABC):
+    """One stream of a network: feature frames in as they come, poses out as they are decided.
+
+    Made by :meth:`GestureNetwork.stream`; the poses are what :meth:`GestureNetwork.generate`
+    gives for the whole clip, to rounding.
+    """
+
+    #: Feature frames past pose ``t`` that deciding it waits for.
+    lookahead_frames: int = 0
+
+    @abstractmethod
+    def push(self, features: Tensor) -> Tensor:
+        """``(n, in_dim)`` new normalised feature frames -> ``(m, out_dim)`` newly decided poses."""
+
+    @abstractmethod
+    def finish(self) -> Tensor:
+        """The poses left once the clip has ended, ``(m, out_dim)``."""
 
 
 class GestureNetwork(Part, nn.Module, ABC):
@@ -102,6 +121,22 @@ class GestureNetwork(Part, nn.Module, ABC):
         Valid while the weights do not change.
         """
         return None
+
+    def stream(self, **options: Any) -> NetworkStream:
+        """A stream of this network (its state carried from chunk to chunk).
+
+        Args:
+            **options: Generation options, as :meth:`generate`'s.
+
+        Raises:
+            GenerationError: The family needs the whole clip (the default).
+        """
+        from cospeech.errors import GenerationError
+
+        raise GenerationError(
+            f"the {self.family()} family cannot stream: it needs the whole clip before its "
+            "first pose; the realtime recipe's network (tacotron2_streaming) streams"
+        )
 
     def quantized(self, mode: str) -> GestureNetwork:
         """This network with quantised layers for faster CPU generation (``"int8"``).

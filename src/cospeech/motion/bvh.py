@@ -28,7 +28,7 @@ from cospeech.errors import BVHError, MotionError
 from cospeech.motion.numbers import fromstring, parse_numbers, token_bounds
 from cospeech.motion.skeleton import CHANNEL_NAMES, Motion, Skeleton
 
-__all__ = ["format_bvh", "parse_bvh", "read_bvh", "write_bvh"]
+__all__ = ["bvh_header", "format_bvh", "format_frames", "parse_bvh", "read_bvh", "write_bvh"]
 
 _CANONICAL = {c.lower(): c for c in CHANNEL_NAMES}
 _MOTION_LINE = re.compile(rb"^[ \t]*MOTION[ \t]*\r?$", re.MULTILINE | re.IGNORECASE)
@@ -384,7 +384,13 @@ def _num(value: float) -> str:
 
 def format_bvh(motion: Motion, precision: int | None = 6) -> str:
     """The BVH text of a motion (see :func:`write_bvh`)."""
-    sk = motion.skeleton
+    head = bvh_header(motion.skeleton, f"{motion.n_frames}", motion.frame_time)
+    return head + format_frames(motion.channels, precision)
+
+
+def bvh_header(skeleton: Skeleton, frames: str | None, frame_time: float) -> str:
+    """The HIERARCHY and MOTION lines, ``Frames: {frames}`` (left out for None), newline-ended."""
+    sk = skeleton
     out: list[str] = ["HIERARCHY"]
     ends: dict[int, list[tuple[float, float, float]]] = {}
     for j, off in sk.end_sites:
@@ -424,20 +430,32 @@ def format_bvh(motion: Motion, precision: int | None = 6) -> str:
         depth += 1
         stack.append(("close", j))
         stack += [("open", c) for c in reversed(children[j])]
-    out += ["MOTION", f"Frames: {motion.n_frames}", f"Frame Time: {_num(motion.frame_time)}"]
-    values = motion.channels
+    out.append("MOTION")
+    if frames is not None:
+        out.append(f"Frames: {frames}")
+    out.append(f"Frame Time: {_num(frame_time)}")
+    return "\n".join(out) + "\n"
+
+
+def format_frames(values: NDArray[np.floating], precision: int | None = 6) -> str:
+    """The frame lines of ``values`` ``(T, C)``, each newline-ended.
+
+    Raises:
+        MotionError: A value is not finite (naming the frame, from 1).
+    """
     if not np.isfinite(values).all():
         bad = int(np.argmin(np.isfinite(values).all(axis=1)))
         raise MotionError(f"cannot write BVH: frame {bad + 1} has a non-finite value")
-    if values.shape[1] and values.shape[0]:
-        if precision is None:
-            out += [" ".join(map(repr, row)) for row in values.tolist()]
-        else:
-            fmt = " ".join([f"%.{int(precision)}f"] * values.shape[1])
-            out += [fmt % tuple(row) for row in values.tolist()]
+    if not values.shape[0]:
+        return ""
+    if not values.shape[1]:
+        return "\n" * int(values.shape[0])
+    if precision is None:
+        lines = [" ".join(map(repr, row)) for row in values.tolist()]
     else:
-        out += [""] * values.shape[0]
-    return "\n".join(out) + "\n"
+        fmt = " ".join([f"%.{int(precision)}f"] * values.shape[1])
+        lines = [fmt % tuple(row) for row in values.tolist()]
+    return "\n".join(lines) + "\n"
 
 
 def write_bvh(motion: Motion, path: str | PathLike[str], precision: int | None = 6) -> None:

@@ -11,7 +11,7 @@ from scipy.signal import savgol_filter
 
 from cospeech.errors import MotionError
 
-__all__ = ["JointLimits", "savgol_smooth"]
+__all__ = ["JointLimits", "SavgolStream", "savgol_smooth"]
 
 Array = NDArray[np.float64]
 
@@ -39,6 +39,63 @@ def savgol_smooth(values: NDArray[Any], window: int = 9, order: int = 3, axis: i
     if window <= order:
         return np.array(values, dtype=np.float64)
     return np.asarray(savgol_filter(values, window, order, axis=axis, mode="interp"))
+
+
+class SavgolStream:
+    """:func:`savgol_smooth` of frames fed as they come: frame ``t`` waits for ``t + window // 2``.
+
+    Inside the sequence a smoothed frame is the filter's weighted sum of the ``window`` frames
+    around it; within ``window // 2`` of either end it is the polynomial fitted to the first
+    (last) ``window`` frames, as ``mode="interp"`` computes them. Both are decided once the
+    frames they read are in (the last ones at :meth:`finish`), so the stream gives the whole
+    sequence's smoothing.
+
+    Args:
+        window: Odd window length in frames.
+        order: Polynomial order, below ``window``.
+    """
+
+    def __init__(self, window: int = 9, order: int = 3) -> None:
+        savgol_smooth(np.zeros((0, 1)), window, order)  # the same checks
+        self.window, self.order, self.half = window, order, window // 2
+        self.held: Array | None = None  # the frames the next outputs read
+        self.start = 0  # index of held[0]
+        self.received = 0
+        self.done = 0  # frames given
+
+    def push(self, values: NDArray[Any]) -> Array:
+        """``(n, D)`` new frames -> ``(m, D)`` smoothed frames now decided."""
+        values = np.asarray(values, dtype=np.float64)
+        self.held = values if self.held is None else np.concatenate([self.held, values])
+        self.received += len(values)
+        if self.received < self.window:
+            return self.held[:0]
+        return self._give(self.received - self.half, final=False)
+
+    def finish(self) -> Array:
+        """The frames left, smoothed as the whole sequence's last ones."""
+        if self.held is None:
+            return np.zeros((0, 0))
+        if self.received < self.window:  # never enough for the window: the short rule
+            return savgol_smooth(self.held, self.window, self.order)[self.done :]
+        return self._give(self.received, final=True)
+
+    def _give(self, until: int, final: bool) -> Array:
+        assert self.held is not None
+        if until <= self.done:
+            return self.held[:0]
+        # From window - 1 frames before the first wanted: interior outputs are exact, and an
+        # end of the buffer that is the sequence's end is fitted as the whole's.
+        lo = max(self.done - (self.window - 1), self.start)
+        buffer = self.held[lo - self.start :]
+        smoothed = savgol_filter(buffer, self.window, self.order, axis=0, mode="interp")
+        out = np.asarray(smoothed[self.done - lo : until - lo])
+        self.done = until
+        if not final:
+            keep = max(self.done - (self.window - 1), 0)
+            self.held = self.held[keep - self.start :]
+            self.start = keep
+        return out
 
 
 @dataclass

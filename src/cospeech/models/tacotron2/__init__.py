@@ -7,6 +7,7 @@ from cospeech.models.tacotron2.reference import (
     SeedPaddingTacotron2Gesture,
     from_reference_checkpoint,
 )
+from cospeech.models.tacotron2.streaming import StreamingTacotron2
 
 __all__ = [
     "Decoder",
@@ -14,6 +15,7 @@ __all__ = [
     "Postnet",
     "Prenet",
     "SeedPaddingTacotron2Gesture",
+    "StreamingTacotron2",
     "Tacotron2Gesture",
     "from_reference_checkpoint",
 ]

@@ -9,9 +9,9 @@ import torch
 from torch import Tensor
 
 from cospeech.config import instantiate
-from cospeech.errors import ConfigError
+from cospeech.errors import ConfigError, GenerationError
 from cospeech.execution.fused import InferenceCell
-from cospeech.models.base import NETWORKS, GestureNetwork
+from cospeech.models.base import NETWORKS, GestureNetwork, NetworkStream
 from cospeech.models.tacotron2.layers import Decoder, Encoder, Postnet
 from cospeech.nn.attention import ATTENTIONS, Attention, LocalityConstrainedAttention, length_mask
 from cospeech.nn.output import GestureOutput
@@ -98,7 +98,7 @@ class Tacotron2Gesture(GestureNetwork):
                 )
         # Recorded as the spec of what was built: its two sizes are this network's to give.
         self.record_argument("attention", part_spec(built, skip=("query_dim", "memory_dim")))
-        self.encoder = self.encoder_class(in_dim, encoder_dim, encoder_convolutions, encoder_kernel)
+        self.encoder = self.make_encoder(in_dim, encoder_dim, encoder_convolutions, encoder_kernel)
         self.decoder = self.decoder_class(
             out_dim,
             encoder_dim,
@@ -109,11 +109,21 @@ class Tacotron2Gesture(GestureNetwork):
             p_attention_dropout,
             p_decoder_dropout,
         )
-        self.postnet = self.postnet_class(
+        self.postnet = self.make_postnet(
             out_dim, postnet_channels, postnet_convolutions, postnet_kernel
         )
         self.inference_prenet_dropout = inference_prenet_dropout
         self.in_dim, self.out_dim = in_dim, out_dim
+
+    def make_encoder(self, in_dim: int, dim: int, n_convolutions: int, kernel_size: int) -> Encoder:
+        """The encoder (``encoder_class``'s); a subclass may build it with more arguments."""
+        return self.encoder_class(in_dim, dim, n_convolutions, kernel_size)
+
+    def make_postnet(
+        self, dim: int, channels: int, n_convolutions: int, kernel_size: int
+    ) -> Postnet:
+        """The postnet (``postnet_class``'s); a subclass may build it with more arguments."""
+        return self.postnet_class(dim, channels, n_convolutions, kernel_size)
 
     def default_loss(self, root_channels: int) -> WeightedSum:
         """The paper's loss (eqs. 6-8): see :func:`~cospeech.losses.preset_loss`."""
@@ -124,6 +134,15 @@ class Tacotron2Gesture(GestureNetwork):
     def generation_cache(self, batch_size: int) -> tuple[InferenceCell, InferenceCell] | None:
         """The decoder's inference cells for this batch size (copies of the cells' weights)."""
         return self.decoder.inference_cells(batch_size)
+
+    def stream(self, **options: Any) -> NetworkStream:
+        """Refused: the encoder's BiLSTM reads the whole clip before the first pose."""
+        raise GenerationError(
+            f"the {self.family()} network cannot stream: its encoder is a bidirectional LSTM "
+            "over the whole clip and its attention reads "
+            f"{getattr(self.decoder.attention, 'ahead', 'any number of')} frames ahead; train "
+            "a streaming network (cospeech fit --config realtime: tacotron2_streaming)"
+        )
 
     def quantized(self, mode: str) -> Tacotron2Gesture:
         """A copy with int8 dynamically quantised decoder layers and cells (CPU)."""

@@ -1,0 +1,156 @@
+"""``MotionStream``: live speech in, motion frames out as soon as they are decided.
+
+::
+
+    generator = Generator.from_checkpoint("realtime.ckpt")
+    stream = generator.open_stream(speaker=0)
+    for chunk in microphone():           # float samples at generator.sample_rate
+        motion = stream.push(chunk)      # the frames this chunk decided (maybe none)
+        avatar.play(motion.channels)
+    avatar.play(stream.finish().channels)
+
+The features (:class:`~cospeech.features.FeatureStream`), the network
+(:meth:`~cospeech.models.GestureNetwork.stream`) and the smoothing
+(:class:`~cospeech.motion.postprocess.SavgolStream`) each carry their state from chunk to
+chunk, so the frames are :meth:`Generator.generate`'s on the whole recording, to rounding.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, BinaryIO
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+
+from cospeech.errors import GenerationError
+from cospeech.features.streaming import FeatureStream
+from cospeech.motion import Motion
+from cospeech.motion.postprocess import SavgolStream
+
+if TYPE_CHECKING:
+    from cospeech.generate import Generator
+
+__all__ = ["PCM_FORMATS", "MotionStream", "paced_chunks", "pcm_chunks"]
+
+
+class MotionStream:
+    """One live recording through a :class:`~cospeech.generate.Generator`'s model.
+
+    Args:
+        generator: The generator (its model must stream: the ``realtime`` recipe's).
+        speaker: Zero-based speaker index, or None.
+        name: For messages.
+
+    Raises:
+        FeatureError: A feature needs the whole recording (a transcript, Praat's pitch).
+        GenerationError: The network cannot stream.
+    """
+
+    def __init__(self, generator: Generator, speaker: int | None = None, name: str = "stream"):
+        self.generator = generator
+        self.features = FeatureStream(
+            generator.pipeline, generator.stats, generator.sample_rate, speaker, name=name
+        )
+        self.network = generator.model.stream(**generator.options)
+        self.smoothing = None if generator.smoothing is None else SavgolStream(*generator.smoothing)
+        self.fps = self.features.fps
+        self.name = name
+        self.frames = 0
+
+    @property
+    def lookahead_seconds(self) -> float:
+        """Seconds of audio past a frame's time that deciding it waits for.
+
+        The features' window, the network's look-ahead and the smoothing's; the algorithmic
+        latency is this plus a chunk.
+        """
+        network = self.network.lookahead_frames
+        smoothing = 0 if self.smoothing is None else self.smoothing.half
+        return self.features.lookahead_seconds + (network + smoothing) / self.fps
+
+    def push(self, audio: NDArray[np.floating]) -> Motion:
+        """Feeds samples (mono, the generator's rate); returns the motion frames now decided."""
+        return self._motion(self._poses(self.features.push(audio)), final=False)
+
+    def finish(self) -> Motion:
+        """The frames left at the end of the recording."""
+        poses = self._poses(self.features.finish())
+        rest = self.network.finish().float().cpu().numpy()
+        return self._motion(np.concatenate([poses, rest]), final=True)
+
+    def _poses(self, features: NDArray[np.float32]) -> NDArray[np.float32]:
+        if not len(features):
+            return np.zeros((0, self.generator.model.out_dim), np.float32)
+        device = self.generator.device
+        with torch.no_grad():
+            out = self.network.push(torch.from_numpy(features).to(device))
+        return out.float().cpu().numpy()
+
+    def _motion(self, poses: NDArray[np.float32], final: bool) -> Motion:
+        g = self.generator
+        data = np.asarray(poses, dtype=np.float64)
+        if not np.isfinite(data).all():
+            raise GenerationError(
+                f"{self.name}: the model's output is not finite; the checkpoint's weights or "
+                "feature statistics are broken (or the input is out of range)"
+            )
+        if g.motion_std is not None and g.motion_mean is not None:
+            data = data * g.motion_std + g.motion_mean
+        if self.smoothing is not None:
+            smoothed = [self.smoothing.push(data)] if len(data) else []
+            if final:
+                smoothed.append(self.smoothing.finish())
+            data = (
+                np.concatenate(smoothed).reshape(-1, g.representation.dim)
+                if smoothed
+                else (data[:0])
+            )
+        self.frames += len(data)
+        return g.representation.decode(data, 1.0 / self.fps)
+
+
+#: Raw PCM sample formats ``cospeech stream`` reads: name -> numpy dtype and full scale.
+PCM_FORMATS: dict[str, tuple[str, float]] = {"s16le": ("<i2", 32768.0), "f32le": ("<f4", 1.0)}
+
+
+def pcm_chunks(
+    source: BinaryIO, chunk_samples: int, pcm: str = "s16le"
+) -> Iterator[NDArray[np.float32]]:
+    """Mono float samples from raw PCM on ``source`` as it arrives, up to ``chunk_samples`` each.
+
+    Reads what the pipe has (``read1``), so a live source is passed on at once; a sample split
+    across reads waits for its other bytes.
+
+    Args:
+        source: A binary stream (standard input's ``buffer``).
+        chunk_samples: Most samples per chunk.
+        pcm: A :data:`PCM_FORMATS` name.
+    """
+    dtype, scale = PCM_FORMATS[pcm]
+    width = np.dtype(dtype).itemsize
+    read = getattr(source, "read1", source.read)
+    rest = b""
+    while True:
+        data = read(chunk_samples * width)
+        if not data:
+            return
+        data = rest + data
+        whole = len(data) - len(data) % width
+        rest = data[whole:]
+        if whole:
+            yield (np.frombuffer(data[:whole], dtype=dtype) / scale).astype(np.float32)
+
+
+def paced_chunks(
+    audio: NDArray[np.float32], sample_rate: int, chunk_samples: int, realtime: bool
+) -> Iterator[NDArray[np.float32]]:
+    """``audio`` in chunks of ``chunk_samples``; with ``realtime``, each when it would be heard."""
+    start = time.monotonic()
+    for i in range(0, len(audio), chunk_samples):
+        if realtime:  # chunk i is complete at (i + chunk) / rate seconds into the playback
+            due = start + min(i + chunk_samples, len(audio)) / sample_rate
+            time.sleep(max(0.0, due - time.monotonic()))
+        yield audio[i : i + chunk_samples]
