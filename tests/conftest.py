@@ -66,3 +66,24 @@ def small_checkpoint(cache, tmp_path_factory) -> Path:
 def flow_checkpoint(cache, tmp_path_factory) -> Path:
     """The tiny_flow recipe after 2 steps."""
     return train_tiny(cache, tmp_path_factory.mktemp("flow"), 2, "tiny_flow")
+
+
+@pytest.fixture(scope="session")
+def realtime_cache(corpus, tmp_path_factory) -> Path:
+    """The corpus preprocessed with the realtime recipes' audio-only features."""
+    out = tmp_path_factory.mktemp("realtime_cache")
+    summary = preprocess(corpus, out, recipe="tiny_realtime", workers=2, progress=False)
+    assert summary.written == 9 and not summary.failed, summary
+    return out
+
+
+@pytest.fixture(scope="session")
+def tiny_realtime_checkpoint(realtime_cache, tmp_path_factory) -> Path:
+    """The tiny_realtime recipe trained as `cospeech demo --config tiny_realtime` trains it."""
+    return train_tiny(realtime_cache, tmp_path_factory.mktemp("tiny_rt"), 600, "tiny_realtime")
+
+
+@pytest.fixture(scope="session")
+def realtime_checkpoint(realtime_cache, tmp_path_factory) -> Path:
+    """The tiny_realtime recipe after 2 steps."""
+    return train_tiny(realtime_cache, tmp_path_factory.mktemp("rt"), 2, "tiny_realtime")

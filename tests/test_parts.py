@@ -96,7 +96,9 @@ def test_the_networks_are_listed(capsys):
     from cospeech.cli import main
 
     assert main(["list", "network"]) == 0
-    assert capsys.readouterr().out == "network: flow, flow_velocity, tacotron2, tacotron2_streaming\n"
+    assert (
+        capsys.readouterr().out == "network: flow, flow_velocity, tacotron2, tacotron2_streaming\n"
+    )
     assert main(["list", "solver"]) == 0
     assert capsys.readouterr().out == "solver: euler, midpoint\n"
 

@@ -51,10 +51,10 @@ class MotionStream:
 
     def __init__(self, generator: Generator, speaker: int | None = None, name: str = "stream"):
         self.generator = generator
+        self.network = generator.model.stream(**generator.options)
         self.features = FeatureStream(
             generator.pipeline, generator.stats, generator.sample_rate, speaker, name=name
         )
-        self.network = generator.model.stream(**generator.options)
         self.smoothing = None if generator.smoothing is None else SavgolStream(*generator.smoothing)
         self.fps = self.features.fps
         self.name = name

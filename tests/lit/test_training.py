@@ -38,3 +38,26 @@ def test_tiny_flow_follows_its_own_speech_and_beats_the_mean_pose(
         for g in (0.0, 1.0)
     )
     assert np.abs(a - b).max() > 1e-2
+
+
+def test_tiny_realtime_beats_the_mean_pose_and_streams_what_it_generates(
+    corpus, realtime_cache, tiny_realtime_checkpoint
+):
+    generator = Generator.from_checkpoint(tiny_realtime_checkpoint)
+    model, mean_pose = heldout_error(generator, corpus, realtime_cache)
+    assert model < 0.8 * mean_pose, (model, mean_pose)
+    items = dataset_inputs(corpus, "val")[0]
+    swapped = [
+        GenerationInput(b.wav, b.tsv, b.speaker, a.label)
+        for a, b in zip(items, items[1:] + items[:1], strict=True)
+    ]
+    other = heldout_error(generator, corpus, realtime_cache, inputs=swapped)[0]
+    assert model < 0.8 * other, (model, other)  # its own speech drives it
+    # Streamed in 100-ms chunks, a held-out clip gets the frames generated for the whole clip.
+    clip = generator.clip(items[0])
+    whole = generator.generate(clip)
+    chunks = [clip.audio[i : i + 4410] for i in range(0, len(clip.audio), 4410)]
+    pieces = list(generator.stream(chunks, speaker=clip.speaker))
+    streamed = np.concatenate([p.channels for p in pieces])
+    assert streamed.shape == whole.channels.shape
+    np.testing.assert_allclose(streamed, whole.channels, atol=1e-3, rtol=0)  # degrees

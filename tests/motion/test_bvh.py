@@ -381,3 +381,24 @@ def test_value_syntax_is_pythons_on_number_characters(tokens):
             parse_bvh(text)
         return
     assert parse_bvh(text).channels[0].tolist() == expected
+
+
+def test_bvh_stream_writer_on_a_pipe_leaves_the_count_out():
+    import io
+
+    from cospeech.motion.bvh_stream import BVHStreamWriter
+
+    class Pipe(io.BytesIO):
+        def seekable(self):
+            return False
+
+    motion = smooth_random_motion(genea_skeleton(), 7, seed=0)
+    out = Pipe()
+    writer = BVHStreamWriter(out, motion.skeleton, motion.frame_time)
+    writer.write(motion.channels[:1])
+    writer.write(motion.channels[1:])
+    text = out.getvalue().decode()
+    assert "Frames:" not in text and writer.frames == motion.n_frames
+    head, rest = text.split("Frame Time:")
+    again = parse_bvh(f"{head}Frames: {motion.n_frames}\nFrame Time:{rest}")
+    np.testing.assert_allclose(again.channels, motion.channels, atol=1e-6)

@@ -41,3 +41,23 @@ def test_joint_limits_fit_percentiles_and_clip():
     assert JointLimits.from_dict(limits.to_dict()).to_dict() == limits.to_dict()
     with pytest.raises(MotionError, match="expected 3 columns"):
         limits(np.zeros((2, 4)))
+
+
+@pytest.mark.parametrize("frames", [3, 8, 9, 10, 57])
+@pytest.mark.parametrize("chunks", ["1", "4", "all", "mixed"])
+def test_savgol_stream_smooths_as_the_whole_sequence(frames, chunks):
+    from cospeech.motion.postprocess import SavgolStream
+
+    x = np.random.default_rng(frames).normal(size=(frames, 4))
+    sizes = {"1": [1] * frames, "4": [4] * 15, "all": [frames], "mixed": [2, 7, 1, 30, 30]}
+    stream, pieces, i = SavgolStream(9, 3), [], 0
+    for n in sizes[chunks]:
+        if i >= frames:
+            break
+        pieces.append(stream.push(x[i : i + n]))
+        # Frame t waits for t + 4 (and the first window for nine frames).
+        i = min(i + n, frames)
+        assert sum(len(p) for p in pieces) == (i - 4 if i >= 9 else 0)
+    pieces.append(stream.finish())
+    got = np.concatenate([p.reshape(-1, 4) for p in pieces])
+    np.testing.assert_allclose(got, savgol_smooth(x, 9, 3), atol=1e-12, rtol=0)
