@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import re
 import signal
 import sys
@@ -317,6 +318,8 @@ def _cmd_stream(args: argparse.Namespace) -> int:
         chunks = paced_chunks(audio, rate, chunk, args.realtime)
     else:
         chunks = pcm_chunks(sys.stdin.buffer, chunk, args.pcm)
+    # What is loaded stays: a full collection of it would otherwise land in some chunk.
+    gc.freeze()
     latency = 1000 * stream.lookahead_seconds
     if not args.quiet:
         print(

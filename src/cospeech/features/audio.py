@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -16,7 +16,7 @@ from cospeech.features.base import (
     frame_hop,
 )
 
-__all__ = ["LogMelExtractor", "MFCCExtractor", "preload_librosa"]
+__all__ = ["LogMelExtractor", "MFCCExtractor", "mel_basis", "preload_librosa"]
 
 
 def preload_librosa() -> None:
@@ -36,6 +36,16 @@ def preload_librosa() -> None:
     import librosa.core.pitch
     import librosa.onset
     import librosa.util.utils  # noqa: F401
+
+
+@lru_cache(maxsize=8)
+def mel_basis(sample_rate: int, n_fft: int, n_mels: int) -> NDArray[np.float32]:
+    """Librosa's mel filter bank ``(n_mels, 1 + n_fft // 2)``, built once per size."""
+    import librosa
+
+    return np.asarray(
+        librosa.filters.mel(sr=sample_rate, n_fft=n_fft, n_mels=n_mels), dtype=np.float32
+    )
 
 
 def spectral_sizes(part: str, n_mels: int, n_fft: int) -> tuple[int, int]:
@@ -73,7 +83,17 @@ class LogMelExtractor(StreamableExtractor):
         return self.n_mels
 
     def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
-        return self._log_mel(clip.audio, clip, center=True)
+        import librosa
+
+        power = librosa.feature.melspectrogram(
+            y=clip.audio,
+            sr=clip.sample_rate,
+            n_fft=self.n_fft,
+            hop_length=_hop(clip),
+            n_mels=self.n_mels,
+        )
+        log_power: NDArray[np.floating] = np.log(np.abs(power) + 1e-10).T
+        return log_power
 
     def reach(self, sample_rate: int, hop: int) -> tuple[int, int]:  # noqa: D102
         return self.n_fft // 2, self.n_fft - self.n_fft // 2
@@ -81,23 +101,17 @@ class LogMelExtractor(StreamableExtractor):
     def extract_span(  # noqa: D102
         self, audio: NDArray[np.float32], first: int, count: int, clip: Clip
     ) -> NDArray[np.floating]:
-        # Uncentred frames of the span are the centred frames of the clip (the same samples,
-        # the same window and FFT per frame): equal to extract() to rounding.
-        return self._log_mel(audio, clip, center=False)[:count]
-
-    def _log_mel(self, audio: NDArray[np.float32], clip: Clip, center: bool) -> NDArray[Any]:
         import librosa
 
-        power = librosa.feature.melspectrogram(
-            y=audio,
-            sr=clip.sample_rate,
-            n_fft=self.n_fft,
-            hop_length=_hop(clip),
-            n_mels=self.n_mels,
-            center=center,
-        )
+        # Uncentred frames of the span are the centred frames of the clip (the same samples,
+        # the same window and FFT per frame), and the power goes through the mel bank as
+        # melspectrogram's does, with the bank built once (a millisecond a chunk otherwise):
+        # extract()'s values to rounding.
+        spectrum = librosa.stft(audio, n_fft=self.n_fft, hop_length=_hop(clip), center=False)
+        basis = mel_basis(clip.sample_rate, self.n_fft, self.n_mels)
+        power = np.einsum("...ft,mf->...mt", np.abs(spectrum) ** 2, basis, optimize=True)
         log_power: NDArray[np.floating] = np.log(np.abs(power) + 1e-10).T
-        return log_power
+        return log_power[:count]
 
 
 @FEATURES.register("mfcc")

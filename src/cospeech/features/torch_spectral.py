@@ -22,19 +22,10 @@ import torch
 from numpy.typing import NDArray
 
 from cospeech.data.clip import Clip
-from cospeech.features.audio import spectral_sizes
+from cospeech.features.audio import mel_basis, spectral_sizes
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor, check_size
 
 __all__ = ["TorchLogMelExtractor", "TorchMFCCExtractor"]
-
-
-@lru_cache(maxsize=8)
-def _mel_basis(sample_rate: int, n_fft: int, n_mels: int) -> NDArray[np.float32]:
-    import librosa
-
-    return np.asarray(
-        librosa.filters.mel(sr=sample_rate, n_fft=n_fft, n_mels=n_mels), dtype=np.float32
-    )
 
 
 @lru_cache(maxsize=8)
@@ -72,7 +63,7 @@ class _TorchSpectral(FeatureExtractor):
             pad_mode="constant",
             return_complex=True,
         )
-        basis = torch.from_numpy(_mel_basis(sample_rate, self.n_fft, self.n_mels)).to(audio)
+        basis = torch.from_numpy(mel_basis(sample_rate, self.n_fft, self.n_mels)).to(audio)
         return torch.matmul(basis, spectrum.abs() ** 2)
 
     @abstractmethod

@@ -1,4 +1,4 @@
-# Live speech (no transcript) at the preset's sizes, with a bounded look-ahead: pose t is decided
+# Live speech (no transcript) near the preset's sizes, with a bounded look-ahead: pose t is decided
 # once the audio up to t + 67 ms is in (the features' frame rule one frame, the encoder one), so
 # with 100-ms chunks the algorithmic latency is 167 ms. `cospeech stream` runs it; train with
 #   cospeech fit --config realtime --data.root <GENEA 2022 dataset>
@@ -21,8 +21,10 @@ model:
       encoder_convolutions: 3
       encoder_kernel: 5
       prenet_dim: 256                     # decoder prenet 2 x 256, dropout 0.5
-      attention_rnn_dim: 1024             # attention LSTMCell
-      decoder_rnn_dim: 1024               # decoder LSTMCell
+      # The preset's 1024-unit cells stream a 100-ms chunk in about 25 ms at p99 on 2 cores
+      # (benchmarks/RESULTS.md): 768 keeps the real-time factor under 0.25 with a margin.
+      attention_rnn_dim: 768              # attention LSTMCell
+      decoder_rnn_dim: 768                # decoder LSTMCell
       postnet_channels: 512               # postnet: 5 x Conv1d(k=5), tanh, dropout 0.5; residual
       postnet_convolutions: 5
       postnet_kernel: 5

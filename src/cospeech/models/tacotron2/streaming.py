@@ -80,6 +80,20 @@ class ShiftedConvBlock(ConvBlock):
         """``(B, C_in, T)`` -> ``(B, C_out, T - kernel_size + 1)``: no padding."""
         return self.norm(self.conv(x))
 
+    def folded(self) -> tuple[Tensor, Tensor]:
+        """The convolution, then the batch norm's running statistics, as one linear map.
+
+        Returns:
+            ``(C_out, C_in * k)`` weight and ``(C_out,)`` bias, applied to a frame's unfolded
+            ``(C_in, k)`` patch.
+        """
+        norm, conv = self.norm, self.conv
+        assert norm.running_var is not None and norm.running_mean is not None
+        scale = norm.weight / torch.sqrt(norm.running_var + norm.eps)
+        weight = conv.weight.reshape(conv.out_channels, -1) * scale[:, None]
+        bias = conv.bias if conv.bias is not None else torch.zeros_like(scale)
+        return weight.detach(), ((bias - norm.running_mean) * scale + norm.bias).detach()
+
 
 class CausalEncoder(Encoder):
     """The encoder with shifted convolutions and a one-way LSTM: ``lookahead`` frames ahead.
@@ -242,8 +256,13 @@ class StreamingTacotron2(Tacotron2Gesture):
 class ConvStackStream:
     """Shifted convolution layers fed frames as they come, each holding the inputs it still reads.
 
+    A chunk gives each layer a few frames, where ``conv1d`` costs about a millisecond a call
+    whatever the length (512 channels, kernel 5, 2 cores): each layer runs instead as one
+    product of its folded weights (the convolution and the eval-mode batch norm, one matrix)
+    with the unfolded frames, channels-last (equal to the layer to rounding).
+
     Args:
-        blocks: The layers, in order.
+        blocks: The layers, in order (eval mode: their batch norms' running statistics).
         activate: ``(layer index, output) -> next input``.
         like: A tensor of the dtype and device to run in.
     """
@@ -259,27 +278,30 @@ class ConvStackStream:
         if len(self.blocks) != len(given):
             raise TypeError("a convolution stream needs ShiftedConvBlock layers")
         self.activate = activate
+        self.folded = [b.folded() for b in self.blocks]
         # The zeros before the first frame, as the offline layer pads.
-        self.held = [like.new_zeros(1, b.conv.in_channels, b.left) for b in self.blocks]
+        self.held = [like.new_zeros(1, b.left, b.conv.in_channels) for b in self.blocks]
 
     def push(self, x: Tensor, final: bool = False) -> Tensor:
-        """``(1, C_in, n)`` new frames -> ``(1, C_out, m)`` the outputs they decide.
+        """``(1, n, C_in)`` new frames -> ``(1, m, C_out)`` the outputs they decide.
 
         With ``final``, the last inputs are followed by each layer's zeros past the end.
         """
         for i, block in enumerate(self.blocks):
             parts = [self.held[i], x]
             if final:
-                parts.append(x.new_zeros(1, x.shape[1], block.right))
-            held = torch.cat(parts, 2)
+                parts.append(x.new_zeros(1, block.right, x.shape[2]))
+            held = torch.cat(parts, 1)
             width = block.conv.kernel_size[0]
-            ready = held.shape[2] - width + 1
+            ready = held.shape[1] - width + 1
             if ready <= 0:
                 self.held[i] = held
-                x = x.new_zeros(1, block.conv.out_channels, 0)
+                x = x.new_zeros(1, 0, block.conv.out_channels)
                 continue
-            self.held[i] = held[:, :, ready:]
-            x = self.activate(i, block.valid(held))
+            self.held[i] = held[:, ready:]
+            patches = held.unfold(1, width, 1).reshape(1, ready, -1)  # (1, m, C_in * k)
+            weight, bias = self.folded[i]
+            x = self.activate(i, F.linear(patches, weight, bias))
         return x
 
 
@@ -317,6 +339,8 @@ class Tacotron2Stream(NetworkStream):
         self.previous = self.like.new_zeros(1, decoder.out_dim)  # the go frame
         self.step = 0
         self.pending = self.like.new_zeros(1, 0, decoder.out_dim)  # decoded, not yet refined
+        # The attention's view of the memory buffers: (frames, lengths, WindowedMemory).
+        self._window: tuple[int, Tensor, Any] | None = None
         self.finished = False
 
     @torch.no_grad()
@@ -338,12 +362,31 @@ class Tacotron2Stream(NetworkStream):
     def _encode(self, features: Tensor, final: bool) -> None:
         encoder = self.network.encoder
         x = features.to(self.like)[None]
-        x = encoder.prenet(x, False).transpose(1, 2)
-        x = self.encoder_convs.push(x, final).transpose(1, 2)
+        x = self.encoder_convs.push(encoder.prenet(x, False), final)
         if x.shape[1] == 0:
             return
-        memory, self.lstm_state = encoder.lstm(x, self.lstm_state)
-        self._append(memory)
+        self._append(self._lstm(x))
+
+    def _lstm(self, x: Tensor) -> Tensor:
+        """The encoder's one-way LSTM over ``(1, n, D)`` new frames, its state carried.
+
+        As its equations: the input's share of the gates in one product for the chunk, then
+        one product a frame (``nn.LSTM`` on a few frames cost three times that).
+        """
+        lstm = self.network.encoder.lstm
+        if self.lstm_state is None:
+            zeros = x.new_zeros(1, lstm.hidden_size)
+            self.lstm_state = (zeros, zeros)
+        h, c = self.lstm_state
+        gates = F.linear(x[0], lstm.weight_ih_l0, lstm.bias_ih_l0 + lstm.bias_hh_l0)
+        out = []
+        for row in gates:
+            i, f, g, o = (row + F.linear(h, lstm.weight_hh_l0)).chunk(4, 1)
+            c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
+            h = torch.sigmoid(o) * torch.tanh(c)
+            out.append(h)
+        self.lstm_state = (h, c)
+        return torch.stack(out, 1)
 
     def _append(self, memory: Tensor) -> None:
         n = memory.shape[1]
@@ -365,7 +408,11 @@ class Tacotron2Stream(NetworkStream):
         decoder = self.network.decoder
         n = self.frames if final else self.capacity  # the attention's sequence
         memory, keys = self.memory[:, :n], self.keys[:, :n]
-        lengths = torch.tensor([n], device=memory.device)
+        if self._window is None or self._window[0] != n:  # built again only when it grows
+            lengths = torch.tensor([n], device=memory.device)
+            windowed = self.attention.windowed(DeferredRows(keys), DeferredRows(memory))
+            self._window = (n, lengths, windowed)
+        _, lengths, processed = self._window
         if self.state is None:
             if until <= 0 and not final:
                 return self.like.new_zeros(0, decoder.out_dim)
@@ -376,7 +423,6 @@ class Tacotron2Stream(NetworkStream):
                 state.attention.weights[:, :n], state.attention.cumulative[:, :n],
                 state.attention.extra,
             )  # fmt: skip
-        processed = self.attention.windowed(DeferredRows(keys), DeferredRows(memory))
         project = (lambda frame: frame) if self.cells is None else self.cells[0].project
         decoded = []
         for t in range(self.step, until):
@@ -386,13 +432,13 @@ class Tacotron2Stream(NetworkStream):
             )
             decoded.append(self.previous)
         self.state, self.step = state, max(self.step, until)
-        new = torch.stack(decoded, 2) if decoded else self.like.new_zeros(1, decoder.out_dim, 0)
+        new = torch.stack(decoded, 1) if decoded else self.like.new_zeros(1, 0, decoder.out_dim)
         return self.refine(new, final)
 
     def refine(self, decoded: Tensor, final: bool) -> Tensor:
-        """``(1, C, n)`` new decoded frames -> ``(m, C)`` refined poses (decided ones)."""
-        self.pending = torch.cat([self.pending, decoded.transpose(1, 2)], 1)
-        correction = self.postnet_convs.push(decoded, final).transpose(1, 2)
+        """``(1, n, C)`` new decoded frames -> ``(m, C)`` refined poses (decided ones)."""
+        self.pending = torch.cat([self.pending, decoded], 1)
+        correction = self.postnet_convs.push(decoded, final)
         m = correction.shape[1]
         out = self.pending[:, :m] + correction
         self.pending = self.pending[:, m:]
