@@ -378,10 +378,13 @@ class Tacotron2Stream(NetworkStream):
             zeros = x.new_zeros(1, lstm.hidden_size)
             self.lstm_state = (zeros, zeros)
         h, c = self.lstm_state
-        gates = F.linear(x[0], lstm.weight_ih_l0, lstm.bias_ih_l0 + lstm.bias_hh_l0)
+        w_ih, w_hh, b_ih, b_hh = (
+            getattr(lstm, f"{name}_l0") for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")
+        )
+        gates = F.linear(x[0], w_ih, b_ih + b_hh)
         out = []
         for row in gates:
-            i, f, g, o = (row + F.linear(h, lstm.weight_hh_l0)).chunk(4, 1)
+            i, f, g, o = (row + F.linear(h, w_hh)).chunk(4, 1)
             c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
             h = torch.sigmoid(o) * torch.tanh(c)
             out.append(h)
