@@ -9,6 +9,7 @@ import re
 import signal
 import sys
 import threading
+import time
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -356,6 +357,33 @@ def _cmd_stream(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from cospeech.checkpoint import local_path
+
+    local_path(args.checkpoint, "--checkpoint")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"-o/--out {out}: is a file; expected a folder (created if missing)")
+    try:
+        import onnx  # noqa: F401
+        import onnxscript  # noqa: F401
+    except ImportError:
+        raise UsageError(
+            "--format onnx needs the onnx extra: pip install 'cospeech[onnx]'"
+        ) from None
+    from cospeech.onnx import export_onnx
+
+    start = time.perf_counter()
+    meta = export_onnx(args.checkpoint, out)
+    files = sorted(p.name for p in out.iterdir() if p.suffix in (".onnx", ".json", ".npz"))
+    window = meta["window"]
+    print(
+        f"exported the {meta['family']} network to {out} in {time.perf_counter() - start:.0f} s: "
+        f"{', '.join(files)}; attention window [t - {window['behind']}, t + {window['ahead']}]"
+    )
+    return 0
+
+
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from cospeech.metrics import evaluate_folders
 
@@ -652,6 +680,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_generate)
+    p = sub.add_parser(
+        "export",
+        help="export a checkpoint's network for other runtimes (ONNX)",
+        description="Writes a Tacotron2-family checkpoint (the preset, realtime) as ONNX: "
+        "encoder.onnx, decoder_step.onnx (one step, its state in and out, on the attention "
+        "window), postnet.onnx, and beside them cospeech.json and arrays.npz (the feature "
+        "pipeline and statistics, the representation and skeleton, the window rule), so a "
+        "runtime without PyTorch can use them; cospeech.onnx.OnnxGenerator runs them. Needs "
+        "the onnx extra: pip install 'cospeech[onnx]'.",
+    )
+    p.add_argument("--checkpoint", required=True, help="the .ckpt file")
+    p.add_argument("--format", choices=["onnx"], default="onnx", help="(default: %(default)s)")
+    p.add_argument("-o", "--out", required=True, help="output folder (created)")
+    p.set_defaults(func=_cmd_export)
     p = sub.add_parser(
         "stream",
         help="live speech in, BVH frames out as they are decided (the realtime recipe's models)",
