@@ -25,6 +25,7 @@ nav:
   - Data: data.md
   - Model: model.md
   - Model families: families.md
+  - Live speech and game engines: avatars.md
   - Development: development.md
   - API reference: api.md
   - Changelog: changelog.md

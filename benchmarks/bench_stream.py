@@ -37,16 +37,18 @@ from cospeech.lit.cli import run_lightning_cli
 RATE = 44100
 
 
-def checkpoint(out: Path, overrides: list[str]) -> Path:
+def checkpoint(out: Path, overrides: list[str], recipe: str = "realtime") -> Path:
+    """A checkpoint of ``recipe`` at its full size after one step on 60-s synthetic clips."""
     corpus = out / "corpus"
     if not corpus.is_dir():
         write_synthetic_corpus(corpus, {"trn": 2, "val": 1, "tst": 1}, seconds=60.0)
     cli = run_lightning_cli([
-        "fit", "--config", "realtime", "--data.root", str(corpus), "--data.cache",
-        str(out / "cache"), "--data.batch_size", "2", "--data.crop_frames", "30",
+        "fit", "--config", recipe, "--data.root", str(corpus), "--data.cache",
+        str(out / f"cache_{recipe}"), "--data.word_vectors", str(corpus / "vectors.vec"),
+        "--data.batch_size", "2", "--data.crop_frames", "30",
         "--trainer.max_steps", "1", "--trainer.limit_val_batches", "0",
         "--trainer.enable_progress_bar", "false", "--trainer.default_root_dir",
-        str(out / "training"), *overrides,
+        str(out / f"training_{recipe}"), *overrides,
     ])  # fmt: skip
     return Path(cli.trainer.checkpoint_callback.last_model_path)
 

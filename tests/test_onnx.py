@@ -95,3 +95,17 @@ def test_what_cannot_be_exported_or_read_says_so(flow_checkpoint, tmp_path):
     assert done.returncode == 1 and len(lines) == 1 and "flow network is not exported" in lines[0]
     with pytest.raises(CheckpointError, match="not a cospeech ONNX export"):
         OnnxGenerator(tmp_path)
+
+
+def test_the_avatar_pages_onnx_snippet_runs(exported, corpus):
+    from pathlib import Path
+
+    _, out, _ = exported
+    text = (Path(__file__).parents[1] / "docs" / "avatars.md").read_text(encoding="utf-8")
+    code = [b.split("```")[0] for b in text.split("```python\n")[1:]][-1]
+    item = dataset_inputs(corpus, "val")[0][0]
+    code = code.replace('"exported/"', repr(str(out))).replace('"speech.wav"', repr(str(item.wav)))
+    code = code.replace('"speech.tsv"', repr(str(item.tsv))).replace("speaker=0", "speaker=1")
+    namespace = {}
+    exec(code, namespace)
+    assert namespace["motion"].n_frames == 599

@@ -158,3 +158,24 @@ def test_bvh_stream_writer_file_is_valid_after_every_write(live, tmp_path):
             motion = read_bvh(path)
             assert motion.n_frames == hi
             np.testing.assert_allclose(motion.channels, frames[:hi], atol=1e-6)
+
+
+def python_blocks(page):
+    from pathlib import Path
+
+    text = (Path(__file__).parents[1] / "docs" / page).read_text(encoding="utf-8")
+    return [block.split("```")[0] for block in text.split("```python\n")[1:]]
+
+
+def test_the_avatar_pages_streaming_snippet_runs(live, monkeypatch, tmp_path):
+    clip, _, _, ckpt = live
+    played = []
+
+    class Avatar:
+        def play(self, channels):
+            played.append(channels)
+
+    code = python_blocks("avatars.md")[0].replace('"last.ckpt"', repr(str(ckpt)))
+    chunks = np.array_split(clip.audio, 200)
+    exec(code, {"microphone_chunks": lambda: iter(chunks), "avatar": Avatar()})
+    assert sum(len(p) for p in played) == clip.n_frames
