@@ -346,6 +346,17 @@ class Generator:
         Raises:
             GenerationError: The output is not finite (broken weights or statistics).
         """
+        data = self.unnormalized(values, name)
+        return decode_output(data, self.representation, self.smoothing, fps)
+
+    def unnormalized(self, values: NDArray[np.floating], name: str = "clip") -> NDArray[np.float64]:
+        """Network output ``(frames, C)`` in the representation's units, checked.
+
+        The motion statistics are undone for models trained on normalised motion.
+
+        Raises:
+            GenerationError: The output is not finite (broken weights or statistics).
+        """
         data = np.asarray(values, dtype=np.float64)
         if not np.isfinite(data).all():
             raise GenerationError(
@@ -354,7 +365,7 @@ class Generator:
             )
         if self.motion_std is not None and self.motion_mean is not None:
             data = data * self.motion_std + self.motion_mean
-        return decode_output(data, self.representation, self.smoothing, fps)
+        return data
 
     def generate(
         self, wav: Path_ | Clip, tsv: Path_ | None = None, speaker: int | None = None

@@ -25,7 +25,6 @@ import numpy as np
 import torch
 from numpy.typing import NDArray
 
-from cospeech.errors import GenerationError
 from cospeech.features.streaming import FeatureStream
 from cospeech.motion import Motion
 from cospeech.motion.postprocess import SavgolStream
@@ -91,14 +90,7 @@ class MotionStream:
 
     def _motion(self, poses: NDArray[np.float32], final: bool) -> Motion:
         g = self.generator
-        data = np.asarray(poses, dtype=np.float64)
-        if not np.isfinite(data).all():
-            raise GenerationError(
-                f"{self.name}: the model's output is not finite; the checkpoint's weights or "
-                "feature statistics are broken (or the input is out of range)"
-            )
-        if g.motion_std is not None and g.motion_mean is not None:
-            data = data * g.motion_std + g.motion_mean
+        data = g.unnormalized(poses, self.name)
         if self.smoothing is not None:
             smoothed = [self.smoothing.push(data)] if len(data) else []
             if final:

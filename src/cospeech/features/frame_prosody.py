@@ -20,12 +20,13 @@ from cospeech.features.base import (
     check_size,
     frame_hop,
 )
+from cospeech.features.prosody import ProsodyColumns
 
 __all__ = ["FrameProsodyExtractor"]
 
 
 @FEATURES.register("frame_prosody")
-class FrameProsodyExtractor(StreamableExtractor):
+class FrameProsodyExtractor(StreamableExtractor, ProsodyColumns):
     """Energy, its derivative, pitch, its derivative, each frame from its own window.
 
     Energy is the Hann-windowed intensity in dB (re 2e-5, as Praat's), ``max(log(dB) - 3, 0)``;
@@ -40,8 +41,6 @@ class FrameProsodyExtractor(StreamableExtractor):
         silence_db: RMS level below which a frame is unvoiced, dBFS (-50).
     """
 
-    group = "prosody"
-
     def __init__(
         self, n_fft: int = 2048, fmin: float = 75.0, fmax: float = 600.0, silence_db: float = -50.0
     ) -> None:
@@ -49,14 +48,6 @@ class FrameProsodyExtractor(StreamableExtractor):
         if not 0 < fmin < fmax:
             raise FeatureError(f"frame_prosody: need 0 < fmin < fmax, got {fmin}, {fmax}")
         self.fmin, self.fmax, self.silence_db = float(fmin), float(fmax), float(silence_db)
-
-    @property
-    def dim(self) -> int:  # noqa: D102
-        return 4
-
-    @property
-    def names(self) -> list[str]:  # noqa: D102
-        return ["energy", "energy_derivative", "pitch", "pitch_derivative"]
 
     def reach(self, sample_rate: int, hop: int) -> tuple[int, int]:  # noqa: D102
         return self.n_fft // 2 + hop, self.n_fft - self.n_fft // 2  # and the frame before

@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from cospeech.data.clip import Clip
 from cospeech.features.base import FEATURES, FeatureExtractor
 
-__all__ = ["ProsodyExtractor", "intensity_at", "pitch_at"]
+__all__ = ["ProsodyColumns", "ProsodyExtractor", "intensity_at", "pitch_at"]
 
 Array = NDArray[np.float64]
 
@@ -96,14 +96,8 @@ def _average(values: Array, n: int) -> Array:
     return means
 
 
-@FEATURES.register("prosody")
-class ProsodyExtractor(FeatureExtractor):
-    """Energy (intensity), its derivative, pitch, its derivative: 4 columns, as the seed.
-
-    Praat's pitch and intensity are read every ``1/(10 fps)`` s, normalised as the seed does
-    (``max(log(intensity) - 3, 0)``, ``max(log(pitch + 1) - 4, 0)``, unvoiced pitch 0),
-    differentiated per millisecond and averaged over each group of ten.
-    """
+class ProsodyColumns(FeatureExtractor):
+    """The prosody group's four columns: energy, its derivative, pitch, its derivative."""
 
     group = "prosody"
 
@@ -114,6 +108,16 @@ class ProsodyExtractor(FeatureExtractor):
     @property
     def names(self) -> list[str]:  # noqa: D102
         return ["energy", "energy_derivative", "pitch", "pitch_derivative"]
+
+
+@FEATURES.register("prosody")
+class ProsodyExtractor(ProsodyColumns):
+    """Energy (intensity), its derivative, pitch, its derivative: 4 columns, as the seed.
+
+    Praat's pitch and intensity are read every ``1/(10 fps)`` s, normalised as the seed does
+    (``max(log(intensity) - 3, 0)``, ``max(log(pitch + 1) - 4, 0)``, unvoiced pitch 0),
+    differentiated per millisecond and averaged over each group of ten.
+    """
 
     def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
         import parselmouth
