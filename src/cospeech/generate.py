@@ -36,8 +36,8 @@ from cospeech.bundle import (
     malformed,
 )
 from cospeech.checkpoint import load_checkpoint
+from cospeech.data.batch import collate_clips
 from cospeech.data.clip import SAMPLE_RATE, Clip
-from cospeech.data.datamodule import collate_clips
 from cospeech.data.genea2023 import DyadicEntry, open_dataset
 from cospeech.errors import CheckpointError, ConfigError, CospeechError, GenerationError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats

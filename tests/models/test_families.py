@@ -79,9 +79,10 @@ def test_old_module_paths_import_the_moved_modules(old, new):
     assert importlib.import_module(old) is importlib.import_module(new)
 
 
-def test_the_networks_import_no_lightning():
+def test_the_networks_and_inference_import_no_lightning():
     code = (
-        "import sys, cospeech.models, cospeech.execution.quantize; "
+        "import sys, cospeech.models, cospeech.execution.quantize, cospeech.generate, "
+        "cospeech.stream, cospeech.onnx; "
         "print(sorted(m for m in sys.modules if m.split('.')[0].endswith('lightning')))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)

@@ -11,7 +11,7 @@ import torch
 from torch import Tensor, nn
 
 from cospeech.bundle import BUNDLE_KEY
-from cospeech.data.datamodule import GestureBatch
+from cospeech.data.batch import GestureBatch
 from cospeech.errors import ConfigError, TrainingError
 from cospeech.losses import LossTerm, WeightedSum
 from cospeech.models import GestureNetwork, GestureOutput, build_network
