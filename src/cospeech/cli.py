@@ -289,7 +289,7 @@ def _speaker_note(args: argparse.Namespace) -> str:
 
 def _cmd_stream(args: argparse.Namespace) -> int:
     from cospeech.checkpoint import local_path
-    from cospeech.data.clip import load_audio
+    from cospeech.data.clip import audio_frame_count, load_audio
     from cospeech.generate import Generator, torch_device
     from cospeech.motion.bvh_stream import BVHStreamWriter
     from cospeech.stream import paced_chunks, pcm_chunks
@@ -324,7 +324,8 @@ def _cmd_stream(args: argparse.Namespace) -> int:
     latency = 1000 * stream.lookahead_seconds
     if not args.quiet:
         print(
-            f"streaming at {rate} Hz in {args.chunk_ms:g}-ms chunks: algorithmic latency "
+            f"streaming {args.wav or f'raw {args.pcm} PCM from standard input'} at {rate} Hz "
+            f"in {args.chunk_ms:g}-ms chunks: algorithmic latency "
             f"{latency + args.chunk_ms:.0f} ms (look-ahead {latency:.0f} ms + a chunk); "
             f"{_speaker_note(args)}",
             file=sys.stderr,
@@ -343,7 +344,8 @@ def _cmd_stream(args: argparse.Namespace) -> int:
                 writer.write(stream.push(piece).channels)
         except (KeyboardInterrupt, Terminated) as exc:  # end with the frames so far, valid
             stopped = exc
-        if stream.features.samples:
+        # Interrupted before a frame's worth of audio: the file ends with none.
+        if stopped is None or audio_frame_count(stream.features.samples, rate):
             writer.write(stream.finish().channels)
         where = "standard output" if out is None else str(out)
     if not args.quiet or stopped is not None:
