@@ -95,6 +95,23 @@ def test_what_cannot_be_exported_or_read_says_so(flow_checkpoint, tmp_path):
     assert done.returncode == 1 and len(lines) == 1 and "flow network is not exported" in lines[0]
     with pytest.raises(CheckpointError, match="not a cospeech ONNX export"):
         OnnxGenerator(tmp_path)
+    done = subprocess.run(
+        [sys.executable, "-m", "cospeech", "export", "--checkpoint", str(flow_checkpoint),
+         "-o", str(flow_checkpoint)],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 1 and "is a file; expected a folder" in done.stderr
+
+
+def test_an_export_missing_a_graph_is_named(exported, tmp_path):
+    import shutil
+
+    _, out, _ = exported
+    partial = tmp_path / "partial"
+    shutil.copytree(out, partial)
+    (partial / "postnet.onnx").unlink()
+    with pytest.raises(CheckpointError, match=r"the export lacks postnet\.onnx"):
+        OnnxGenerator(partial)
 
 
 def test_the_avatar_pages_onnx_snippet_runs(exported, corpus):

@@ -8,6 +8,7 @@ import time
 import numpy as np
 import pytest
 
+from cospeech.errors import BVHError
 from cospeech.generate import Generator, dataset_inputs
 from cospeech.motion import parse_bvh, read_bvh
 from cospeech.motion.bvh_stream import BVHStreamWriter
@@ -116,8 +117,17 @@ def test_ctrl_c_ends_with_a_valid_bvh_of_the_frames_so_far(live, tmp_path):
     )  # fmt: skip
     try:
         deadline = time.monotonic() + 120
-        while not any(tmp_path.glob(".live.bvh.*")) and time.monotonic() < deadline:
-            time.sleep(0.1)  # the stream's file is open: it has started
+        growing = 0
+        while time.monotonic() < deadline:  # until the file has its first frames
+            time.sleep(0.1)
+            try:  # (a read may fall between a write of frame lines and of their count)
+                growing = read_bvh(out).n_frames if out.is_file() else 0
+            except BVHError:
+                continue
+            if growing:
+                break
+        # While it streams, the file is a BVH of the frames so far.
+        assert 0 < growing < 599
         time.sleep(2.0)  # two seconds of speech at real time
         child.send_signal(signal.SIGINT)
         _, err = child.communicate(timeout=60)
@@ -137,11 +147,15 @@ def test_cli_refusals_are_one_line(live, small_checkpoint, tmp_path):
         (["--checkpoint", small_checkpoint, "--wav", item.wav], 1, "cannot stream"),
         (["--checkpoint", ckpt, "--wav", item.wav, "--speaker", 99], 2, "knows 17 speakers"),
         (["--checkpoint", ckpt, "--chunk-ms", "0"], 2, "--chunk-ms"),
+        (["--checkpoint", ckpt, "--wav", item.wav, "--rate", "44100"], 2, "a --wav file names"),
+        (["--checkpoint", ckpt, "--wav", tmp_path / "none.wav"], 1, "none.wav: file not found"),
+        (["--checkpoint", ckpt, "-o", tmp_path / "empty.bvh", "--quiet"], 1, "too short for one"),
     ]
     for args, code, message in cases:
         done = run_cli("stream", *args, input=b"")
         lines = done.stderr.decode().strip().splitlines()
         assert done.returncode == code and len(lines) == 1 and message in lines[0], done.stderr
+    assert not (tmp_path / "empty.bvh").exists()  # a stream that failed leaves no header behind
 
 
 def test_bvh_stream_writer_file_is_valid_after_every_write(live, tmp_path):

@@ -16,11 +16,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn, TextIO
 
 from cospeech import __version__
-from cospeech.atomic import atomic_path
 from cospeech.errors import (
     ConfigError,
     CospeechError,
     GenerationOptionError,
+    OutputError,
     Terminated,
     UsageError,
 )
@@ -299,6 +299,8 @@ def _cmd_stream(args: argparse.Namespace) -> int:
         args.speaker = args.speaker_id - 1
     if args.realtime and args.wav is None:
         raise UsageError("--realtime paces a --wav file; standard input comes at its own pace")
+    if args.rate is not None and args.wav is not None:
+        raise UsageError("--rate is standard input's sample rate; a --wav file names its own")
     try:
         device = torch_device(args.device)
     except ConfigError as exc:
@@ -335,18 +337,28 @@ def _cmd_stream(args: argparse.Namespace) -> int:
         if out is None:
             target = sys.stdout.buffer
         else:
-            tmp = files.enter_context(atomic_path(out))
-            target = files.enter_context(tmp.open("wb"))
+            # Written in place, not renamed in at the end: between two writes it is a valid BVH
+            # of the frames so far, for whatever reads it while it grows.
+            try:
+                target = files.enter_context(out.open("wb"))
+            except OSError as exc:
+                raise OutputError(f"cannot write: {exc.strerror or exc}", out) from exc
         writer = BVHStreamWriter(target, skeleton, 1.0 / stream.fps)
         stopped: BaseException | None = None
         try:
-            for piece in chunks:
-                writer.write(stream.push(piece).channels)
-        except (KeyboardInterrupt, Terminated) as exc:  # end with the frames so far, valid
-            stopped = exc
-        # Interrupted before a frame's worth of audio: the file ends with none.
-        if stopped is None or audio_frame_count(stream.features.samples, rate):
-            writer.write(stream.finish().channels)
+            try:
+                for piece in chunks:
+                    writer.write(stream.push(piece).channels)
+            except (KeyboardInterrupt, Terminated) as exc:  # end with the frames so far, valid
+                stopped = exc
+            # Interrupted before a frame's worth of audio: the file ends with none.
+            if stopped is None or audio_frame_count(stream.features.samples, rate):
+                writer.write(stream.finish().channels)
+        except CospeechError:
+            if out is not None and not writer.frames:  # no file of a failed stream's header
+                files.close()
+                out.unlink(missing_ok=True)
+            raise
         where = "standard output" if out is None else str(out)
     if not args.quiet or stopped is not None:
         print(
@@ -365,7 +377,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     local_path(args.checkpoint, "--checkpoint")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
-        raise UsageError(f"-o/--out {out}: is a file; expected a folder (created if missing)")
+        raise OutputError(f"-o/--out {out}: is a file; expected a folder (created if missing)")
     try:
         import onnx  # noqa: F401
         import onnxscript  # noqa: F401
@@ -703,9 +715,10 @@ def build_parser() -> argparse.ArgumentParser:
         "(cospeech fit --config realtime). Audio: raw PCM on standard input (mono, the "
         "checkpoint's sample rate, --pcm), e.g. `arecord -f S16_LE -r 44100 -c 1 | cospeech "
         "stream --checkpoint X`, or --wav FILE (played at real time with --realtime). Motion: BVH "
-        "on standard output or -o FILE, frame by frame. A file's frame count is kept up to "
-        "date, so it is a valid BVH at every moment; a pipe gets the header without its Frames "
-        "line, then a line per frame. Ctrl-C ends the stream with the frames so far.",
+        "on standard output or -o FILE, frame by frame. A file is written in place with its "
+        "frame count kept up to date, a valid BVH between two writes; a pipe gets the header "
+        "without its Frames line, then a line per frame. Ctrl-C ends the stream with the "
+        "frames so far.",
     )
     p.add_argument("--checkpoint", required=True, help="the .ckpt file (a streaming network)")
     p.add_argument("--wav", help="an audio file to stream instead of standard input")

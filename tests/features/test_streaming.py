@@ -126,3 +126,15 @@ def test_frame_prosody_follows_the_voice(speech):
     f0 = np.exp(pitch[voiced] + 4) - 1
     assert 100 < np.median(f0) < 300
     assert values[0, 1] == values[0, 3] == 0.0  # derivatives start at 0
+
+
+def test_int16_chunks_are_scaled_as_sound_files_are(speech):
+    pipeline = FeaturePipeline.from_config(REALTIME)
+    pcm = (np.clip(speech.audio, -1, 32767 / 32768) * 32768).astype(np.int16)
+    as_floats = dataclasses.replace(speech, audio=(pcm / 32768.0).astype(np.float32))
+    offline = pipeline.extract(as_floats).values
+    stream = FeatureStream(pipeline, None, RATE, 2)
+    got = np.concatenate([stream.push(c) for c in np.array_split(pcm, 50)] + [stream.finish()])
+    np.testing.assert_allclose(got, offline, atol=1e-5, rtol=0)
+    with pytest.raises(FeatureError, match="signed integer PCM"):
+        FeatureStream(pipeline, None, RATE, 2).push(np.zeros(10, np.uint8))

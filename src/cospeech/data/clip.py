@@ -50,6 +50,8 @@ def load_audio(
     """
     import soundfile
 
+    if not Path(path).is_file():  # libsndfile says only "System error"
+        raise AudioError("file not found" if not Path(path).exists() else "not a file", path)
     try:
         audio, rate = soundfile.read(str(path), dtype="float32", always_2d=True)
     except (OSError, RuntimeError, soundfile.LibsndfileError) as exc:

@@ -16,7 +16,25 @@ from cospeech.data.clip import FPS, Clip, audio_frame_count
 from cospeech.features.base import FeatureError, StreamableExtractor, frame_hop
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 
-__all__ = ["FeatureStream", "check_streamable"]
+__all__ = ["FeatureStream", "as_float_samples", "check_streamable"]
+
+
+def as_float_samples(audio: NDArray[np.generic]) -> NDArray[np.float32]:
+    """Samples as float32 in [-1, 1]: floats as they are, signed integers over their full scale.
+
+    Raises:
+        FeatureError: Unsigned integers (offset PCM), booleans, or anything not a number.
+    """
+    kind = audio.dtype.kind
+    if kind == "f":
+        return audio.astype(np.float32, copy=False)
+    if kind == "i":
+        scale = np.float64(2 ** (8 * audio.dtype.itemsize - 1))
+        return np.asarray(audio.astype(np.float64) / scale, dtype=np.float32)
+    raise FeatureError(
+        f"audio chunks must be float samples in [-1, 1] or signed integer PCM (int16), got "
+        f"{audio.dtype}"
+    )
 
 
 def check_streamable(pipeline: FeaturePipeline) -> list[StreamableExtractor]:
@@ -100,14 +118,19 @@ class FeatureStream:
     def push(self, audio: NDArray[np.floating]) -> NDArray[np.float32]:
         """Feeds samples; returns the frames they decide, ``(n, dim)`` (``n`` may be 0).
 
+        Float samples are in [-1, 1]; signed integer ones (int16 from a sound card) are scaled
+        by their full scale (32768 for int16), as sound files' are read.
+
         Raises:
-            FeatureError: After :meth:`finish`, or for audio that is not 1-D.
+            FeatureError: After :meth:`finish`, for audio that is not 1-D, or of a kind that
+                is not signed integer or float samples.
         """
         if self._finished:
             raise FeatureError("the feature stream is finished; start a new one")
-        chunk = np.asarray(audio, dtype=np.float32)
+        chunk = np.asarray(audio)
         if chunk.ndim != 1:
             raise FeatureError(f"audio chunks must be 1-D (mono samples), got shape {chunk.shape}")
+        chunk = as_float_samples(chunk)
         if len(chunk):
             self._chunks.append(chunk)
             self._held += len(chunk)

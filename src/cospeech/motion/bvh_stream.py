@@ -20,10 +20,12 @@ _COUNT_DIGITS = 10
 class BVHStreamWriter:
     """Appends frames to a BVH on ``out``, keeping its ``Frames:`` count true after each append.
 
-    On a seekable file the count is written zero-padded and rewritten in place, so the file is
-    a valid BVH of the frames so far at every moment. A pipe cannot be rewound: there the
-    header goes out without its ``Frames:`` line (the count is not known until the end) and
-    each frame line follows as it is decided, the form live motion-capture streams take.
+    On a seekable file the count is written zero-padded and rewritten in place after the frame
+    lines, so between two appends the file is a valid BVH of the frames so far (a reader that
+    falls within an append may see the new lines before their count). A pipe cannot be
+    rewound: there the header goes out without its ``Frames:`` line (the count is not known
+    until the end) and each frame line follows as it is decided, the form live motion-capture
+    streams take.
 
     Args:
         out: An open binary file or pipe.

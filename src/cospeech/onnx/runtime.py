@@ -73,6 +73,9 @@ class OnnxGenerator:
                 f"version {meta.get('version')!r}: this cospeech reads version {VERSION}", meta_path
             )
         self.meta = meta
+        for name in ("encoder.onnx", "decoder_step.onnx", "postnet.onnx", "arrays.npz"):
+            if not (self.folder / name).is_file():
+                raise CheckpointError(f"the export lacks {name}", self.folder)
         arrays = dict(np.load(self.folder / "arrays.npz"))
         options = onnxruntime.SessionOptions()
         if threads is not None:
