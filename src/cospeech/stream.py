@@ -57,7 +57,6 @@ class MotionStream:
         self.smoothing = None if generator.smoothing is None else SavgolStream(*generator.smoothing)
         self.fps = self.features.fps
         self.name = name
-        self.frames = 0
 
     @property
     def lookahead_seconds(self) -> float:
@@ -100,7 +99,6 @@ class MotionStream:
                 if smoothed
                 else (data[:0])
             )
-        self.frames += len(data)
         return g.representation.decode(data, 1.0 / self.fps)
 
 

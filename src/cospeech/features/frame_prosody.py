@@ -63,23 +63,21 @@ class FrameProsodyExtractor(StreamableExtractor, ProsodyColumns):
                 f"{self.fmin:g} Hz at {clip.sample_rate} Hz; raise n_fft or fmin"
             )
         hop = frame_hop(clip.sample_rate, clip.fps)
-        windows = librosa.util.frame(
-            audio.astype(np.float64), frame_length=self.n_fft, hop_length=hop
-        )
-        windows = windows[:, : count + 1]  # (n_fft, count + 1): the frame before, then ours
+        samples = audio.astype(np.float64)  # count * hop + n_fft: the frame before, then ours
+        windows = librosa.util.frame(samples, frame_length=self.n_fft, hop_length=hop)
         hann = np.hanning(self.n_fft + 2)[1:-1, None]
         power = (windows**2 * hann).sum(0) / hann.sum()
         decibels = 10 * np.log10(np.maximum(power / 4e-10, 1e-30))
         energy = np.maximum(np.log(np.maximum(decibels, np.finfo(np.float64).eps)) - 3, 0)
         f0 = librosa.yin(
-            audio.astype(np.float64)[: (count) * hop + self.n_fft],
+            samples,
             fmin=self.fmin,
             fmax=self.fmax,
             sr=clip.sample_rate,
             frame_length=self.n_fft,
             hop_length=hop,
             center=False,
-        )[: count + 1]
+        )
         voiced = 10 * np.log10(np.maximum(power, 1e-30)) > self.silence_db
         pitch = np.where(voiced, np.maximum(np.log(f0 + 1) - 4, 0), 0.0)
         step_ms = 1000 / clip.fps

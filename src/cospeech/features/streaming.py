@@ -9,6 +9,8 @@ decides the last ones, whose windows reach past the end (zeros there, as offline
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -87,13 +89,16 @@ class FeatureStream:
         #: Samples past a frame's centre that its features read.
         self.ahead = max(r[1] for r in reaches)
         self._reaches = reaches
+        # The fewest samples the frame rule keeps a frame of (monotone in the samples).
+        self._rule_wait = 1 + bisect.bisect_left(
+            range(1, 3 * self.hop), 1, key=lambda n: audio_frame_count(n, sample_rate, fps)
+        )
         self.template = Clip(np.zeros(0, np.float32), sample_rate, speaker=speaker, name=name)
         self.frames = 0  # decided so far
         self.samples = 0  # received so far
         # Audio from sample `_start` on (negative: the zeros before the first sample).
         self._start = -self.behind
         self._chunks: list[NDArray[np.float32]] = [np.zeros(self.behind, np.float32)]
-        self._held = self.behind
         self._finished = False
 
     @property
@@ -103,10 +108,7 @@ class FeatureStream:
         The features' reach, or the clip's frame-count rule where that waits longer (the
         seed's rule keeps frame ``k`` once the audio is past ``(k + 1) / fps``: 33 ms at 30 fps).
         """
-        rule = next(
-            n for n in range(1, 3 * self.hop) if audio_frame_count(n, self.sample_rate, self.fps)
-        )
-        return max(self.ahead, rule) / self.sample_rate
+        return max(self.ahead, self._rule_wait) / self.sample_rate
 
     def _kept(self, samples: int) -> int:
         """Frames decided once ``samples`` are in: read by their windows and kept by the rule."""
@@ -133,7 +135,6 @@ class FeatureStream:
         chunk = as_float_samples(chunk)
         if len(chunk):
             self._chunks.append(chunk)
-            self._held += len(chunk)
             self.samples += len(chunk)
         return self._decide(self._kept(self.samples))
 
@@ -149,9 +150,7 @@ class FeatureStream:
             raise FeatureError(
                 f"{self.template.name}: {self.samples} samples are too short for one frame"
             )
-        self._chunks.append(np.zeros(self.ahead + self.hop, np.float32))
-        self._held += self.ahead + self.hop
-        out = self._decide(total)
+        out = self._decide(total)  # their spans padded with zeros past the end
         self._finished = True
         return out
 
@@ -181,6 +180,5 @@ class FeatureStream:
         # Keep what the next frame reads: from its first sample on.
         keep_from = until * self.hop - self.behind - self._start
         self._chunks = [held[keep_from:]]
-        self._held = len(self._chunks[0])
         self._start += keep_from
         return out if self.stats is None else self.stats.normalize(out)

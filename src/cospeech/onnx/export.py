@@ -162,8 +162,8 @@ def export_onnx(checkpoint: str | PathLike[str], out: str | PathLike[str]) -> di
             f"export: the {network.family()} network is not exported; ONNX export takes the "
             "Tacotron2 family with a locality-constrained attention (the preset, realtime)"
         )
-    bundle = load_checkpoint(checkpoint)[BUNDLE_KEY]
-    hparams = load_checkpoint(checkpoint).get("hyper_parameters") or {}
+    contents = load_checkpoint(checkpoint)
+    bundle, hparams = contents[BUNDLE_KEY], contents.get("hyper_parameters") or {}
     folder = Path(out)
     try:
         folder.mkdir(parents=True, exist_ok=True)
