@@ -113,13 +113,17 @@ def _cmd_bvh_info(args: argparse.Namespace) -> int:
 
 
 def _cmd_preprocess(args: argparse.Namespace) -> int:
-    from cospeech.data.cache import preprocess
+    from cospeech.config import load_config
+    from cospeech.data.cache import default_cache, preprocess
 
+    recipe = load_config(*(args.recipe or ["genea2022_fsh"]))
+    if args.out is None:
+        args.out = default_cache(Path(args.data), recipe)
     output_folder(args.out, "--out")
     summary = preprocess(
         args.data,
         args.out,
-        recipe=args.recipe,
+        recipe=recipe,
         word_vectors=args.word_vectors,
         splits=args.splits,
         workers=args.workers,
@@ -127,6 +131,9 @@ def _cmd_preprocess(args: argparse.Namespace) -> int:
         progress=not args.quiet,
     )
     print(summary)
+    if not summary.usable:
+        print(f"cospeech preprocess: no clip made it into the cache {args.out}", file=sys.stderr)
+        return 1
     print(f"cache: {args.out}")
     return 1 if args.strict and (summary.failed or summary.problems) else 0
 
@@ -138,10 +145,15 @@ def _cmd_synthetic(args: argparse.Namespace) -> int:
     clips = {"trn": args.train, "val": args.val, "tst": args.test}
     write = write_synthetic_dyadic_corpus if args.dyadic else write_synthetic_corpus
     root = write(
-        args.out, {k: v for k, v in clips.items() if v}, args.seconds, args.speakers, args.seed
+        args.out,
+        {k: v for k, v in clips.items() if v},
+        args.seconds,
+        args.speakers,
+        args.seed,
+        fps=args.fps,
     )
     kind = "dyadic recordings (GENEA 2023 layout)" if args.dyadic else "clips"
-    print(f"wrote {sum(clips.values())} {kind} of {args.seconds:g} s to {root}")
+    print(f"wrote {sum(clips.values())} {kind} of {args.seconds:g} s at {args.fps:g} fps to {root}")
     return 0
 
 
@@ -236,6 +248,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
             **({"smoothing": None} if args.no_smoothing else {}),  # else the checkpoint's
             quantize=args.quantize,
             options={k: v for k, v in options.items() if v is not None},
+            output_fps=args.fps,
         )
     except GenerationOptionError as exc:
         flag = "--no-dropout" if exc.option == "prenet_dropout" else _flag(exc.option)
@@ -692,6 +705,12 @@ def build_parser() -> argparse.ArgumentParser:
         choices=["int8"],
         help="int8 dynamic quantisation of the decoder (CPU; faster, slightly different output)",
     )
+    p.add_argument(
+        "--fps",
+        type=real(0, 1000, low_open=True),  # motion.resample.MAX_FPS
+        help="frame rate of the BVH written, resampled from the model's (default: the model's, "
+        "as its checkpoint states; 30 in every packaged recipe)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_generate)
     p = sub.add_parser(
@@ -831,9 +850,24 @@ def build_parser() -> argparse.ArgumentParser:
         "in parallel; a rerun skips clips already cached with the same recipe and finishes an "
         "interrupted run. Bad clips are listed at the end.",
     )
-    p.add_argument("--data", required=True, help="dataset root (<split>/{wav,tsv,bvh}/)")
-    p.add_argument("--out", required=True, help="cache folder")
-    p.add_argument("--recipe", default="genea2022_fsh", help="recipe name or YAML file")
+    p.add_argument(
+        "--data",
+        required=True,
+        help="dataset root (GENEA 2022 or 2023 layout, or a plain folder of name.wav + name.bvh)",
+    )
+    p.add_argument(
+        "--out",
+        help="cache folder (default: the one `cospeech fit --data.root` uses, "
+        "<data>/.cospeech_cache/<key of features, representation and frame rate>)",
+    )
+    p.add_argument(
+        "--recipe",
+        "--config",
+        dest="recipe",
+        action="append",
+        help="recipe name or YAML file; repeat to overlay (later ones win), as fit's --config "
+        "(default: genea2022_fsh)",
+    )
     p.add_argument("--word-vectors", help="fastText .vec or .bin file for the transcript")
     p.add_argument("--splits", nargs="+", help="splits to process (default: all)")
     p.add_argument(
@@ -861,6 +895,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seconds", type=real(1, 3600), default=20.0, help="length of each clip, s")
     p.add_argument("--speakers", type=count(1, 1000), default=3, help="number of speakers")
     p.add_argument("--seed", type=SEED, default=0)
+    p.add_argument(
+        "--fps", type=real(1, 1000), default=30.0, help="motion frame rate (default: %(default)s)"
+    )
     p.set_defaults(func=_cmd_synthetic)
     return parser
 

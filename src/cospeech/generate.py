@@ -37,13 +37,14 @@ from cospeech.bundle import (
 )
 from cospeech.checkpoint import load_checkpoint
 from cospeech.data.batch import collate_clips
-from cospeech.data.clip import SAMPLE_RATE, Clip
+from cospeech.data.clip import FPS, SAMPLE_RATE, Clip, check_model_rate
 from cospeech.data.genea2023 import DyadicEntry, open_dataset
 from cospeech.errors import CheckpointError, ConfigError, CospeechError, GenerationError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.models import GestureNetwork, build_network
 from cospeech.motion import Motion, MotionRepresentation
 from cospeech.motion.postprocess import savgol_smooth
+from cospeech.motion.resample import check_fps, resample, same_rate
 from cospeech.plugins import load_entry_points
 from cospeech.registry import registered_only
 
@@ -172,6 +173,9 @@ class Generator:
             cells (Tacotron2, CPU only; faster, with a small deviation from fp32), or None.
         options: The family's generation options (flow: ``steps``, ``solver``, ``guidance``,
             ``window``, ``overlap``; see ``generation_options()`` of the network's class).
+        fps: The model's frame rate (the checkpoint's ``fps``): features are computed at it.
+        output_fps: The frame rate of the motion returned, resampled from the model's
+            (:func:`cospeech.motion.resample`); None for the model's own.
     """
 
     def __init__(
@@ -190,8 +194,12 @@ class Generator:
         sample_rate: int = SAMPLE_RATE,
         quantize: str | None = None,
         options: Mapping[str, Any] | None = None,
+        fps: float = FPS,
+        output_fps: float | None = None,
     ) -> None:
         self.sample_rate = sample_rate
+        self.fps = fps
+        self.output_fps = None if output_fps is None else check_fps(output_fps, "output fps")
         self.device = torch_device(device)
         if quantize is not None:
             if self.device.type != "cpu":
@@ -295,6 +303,10 @@ class Generator:
                 f"sample_rate: expected an audio rate in Hz, got {rate!r}", source
             )
         options.setdefault("sample_rate", rate)
+        try:
+            options.setdefault("fps", check_model_rate(bundle.get("fps", FPS), rate, "fps"))
+        except CospeechError as exc:
+            raise CheckpointError(str(exc), source) from exc
         if "smoothing" not in options and "smoothing" in hparams:
             options["smoothing"] = _smoothing(hparams["smoothing"], source)
         return cls(model, pipeline, stats, representation, mean, std, **options)
@@ -313,11 +325,15 @@ class Generator:
     def _party(self, item: GenerationInput, motion: bool) -> Clip:
         """One party's clip: given loaded (its speaker replaced when named) or read."""
         if isinstance(item.wav, Clip):
-            if item.speaker is None:
-                return item.wav
-            return dataclasses.replace(item.wav, speaker=item.speaker)
+            clip = item.wav
+            if item.speaker is not None:
+                clip = dataclasses.replace(clip, speaker=item.speaker)
+            if not same_rate(clip.fps, self.fps):  # the model's rate, its motion resampled
+                moved = None if clip.motion is None else resample(clip.motion, self.fps)
+                clip = dataclasses.replace(clip, fps=self.fps, motion=moved)
+            return clip
         bvh = item.bvh if motion else None
-        return Clip.from_files(item.wav, item.tsv, item.speaker, bvh, self.sample_rate)
+        return Clip.from_files(item.wav, item.tsv, item.speaker, bvh, self.sample_rate, self.fps)
 
     @property
     def n_speakers(self) -> int | None:
@@ -338,16 +354,15 @@ class Generator:
             )
         return self.stats.normalize(self.pipeline.extract(clip).values)
 
-    def to_motion(
-        self, values: NDArray[np.floating], fps: float = 30.0, name: str = "clip"
-    ) -> Motion:
-        """Network output ``(frames, C)`` -> smoothed, decoded motion of the skeleton.
+    def to_motion(self, values: NDArray[np.floating], name: str = "clip") -> Motion:
+        """Network output ``(frames, C)`` -> smoothed, decoded motion at the output rate.
 
         Raises:
             GenerationError: The output is not finite (broken weights or statistics).
         """
         data = self.unnormalized(values, name)
-        return decode_output(data, self.representation, self.smoothing, fps)
+        motion = decode_output(data, self.representation, self.smoothing, self.fps)
+        return motion if self.output_fps is None else resample(motion, self.output_fps)
 
     def unnormalized(self, values: NDArray[np.floating], name: str = "clip") -> NDArray[np.float64]:
         """Network output ``(frames, C)`` in the representation's units, checked.
@@ -370,7 +385,7 @@ class Generator:
     def generate(
         self, wav: Path_ | Clip, tsv: Path_ | None = None, speaker: int | None = None
     ) -> Motion:
-        """Motion for one clip: ``30 fps x`` its audio length frames.
+        """Motion for one clip: a frame per ``1 / fps`` s of its audio (at :attr:`output_fps`).
 
         Args:
             wav: The speech (any rate; resampled to the pipeline's), or a loaded :class:`Clip`.
@@ -422,9 +437,9 @@ class Generator:
                 **self.options,
             )
             values = out.postnet.float().cpu().numpy()
-            for k, (item, clip) in enumerate(chunk):
+            for k, (item, _) in enumerate(chunk):
                 n = int(batch.lengths[k])
-                yield item, self.to_motion(values[k, :n], clip.fps, item.label)
+                yield item, self.to_motion(values[k, :n], item.label)
                 bar.update()
         bar.close()
 

@@ -25,6 +25,7 @@ import numpy as np
 import torch
 from numpy.typing import NDArray
 
+from cospeech.errors import GenerationError
 from cospeech.features.streaming import FeatureStream
 from cospeech.motion import Motion
 from cospeech.motion.postprocess import SavgolStream
@@ -49,10 +50,20 @@ class MotionStream:
     """
 
     def __init__(self, generator: Generator, speaker: int | None = None, name: str = "stream"):
+        if generator.output_fps is not None:
+            raise GenerationError(
+                f"output fps {generator.output_fps:g}: a stream gives its frames at the model's "
+                f"{generator.fps:g} fps, as each is decided; resample the recording afterwards"
+            )
         self.generator = generator
         self.network = generator.model.stream(**generator.options)
         self.features = FeatureStream(
-            generator.pipeline, generator.stats, generator.sample_rate, speaker, name=name
+            generator.pipeline,
+            generator.stats,
+            generator.sample_rate,
+            speaker,
+            fps=generator.fps,
+            name=name,
         )
         self.smoothing = None if generator.smoothing is None else SavgolStream(*generator.smoothing)
         self.fps = self.features.fps

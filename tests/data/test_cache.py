@@ -144,8 +144,8 @@ def test_a_stopped_run_says_what_it_wrote_and_a_rerun_goes_on(
 ):
     record = cache_module._record
 
-    def stop_after_two(summary, label, error):
-        record(summary, label, error)
+    def stop_after_two(summary, *outcome):
+        record(summary, *outcome)
         if summary.written == 2:
             raise Terminated
 

@@ -48,6 +48,8 @@ def test_missing_files_are_reported_not_fatal(corpus, tmp_path):
     assert entries[1].tsv is None
     assert any("trn_synthetic_001: missing" in p for p in problems)
     assert any("trn_synthetic_002: missing" in p for p in problems)
-    assert any("trn_synthetic_003: no transcript" in p for p in problems)
+    # A missing transcript is the entry's tsv None; preprocessing says so once, for features
+    # that read transcripts.
+    assert not any("trn_synthetic_003" in p for p in problems)
     tst, _ = dataset.entries("tst")
     assert tst[0].bvh is None

@@ -107,5 +107,5 @@ def test_missing_interlocutor_files_leave_the_recording_out(dyadic, tmp_path):
     entries, problems = Genea2023Dataset(root).entries("trn")
     assert [e.name for e in entries] == ["trn_dyadic_001"]
     assert problems[0].startswith("trn/interloctr/trn_dyadic_000: missing ")
-    assert problems[1].startswith("trn/main-agent/trn_dyadic_001: no transcript")
+    assert len(problems) == 1  # the missing transcript is entries[0].tsv None
     assert entries[0].tsv is None

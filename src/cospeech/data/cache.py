@@ -34,13 +34,15 @@ from numpy.typing import NDArray
 
 from cospeech.atomic import TEMPORARY_GLOB, atomic_path
 from cospeech.config import instantiate, load_config, recipe_section
-from cospeech.data.clip import FPS, SAMPLE_RATE
+from cospeech.data.clip import FPS, SAMPLE_RATE, check_model_rate
 from cospeech.data.genea2022 import ClipEntry
 from cospeech.data.genea2023 import open_dataset
+from cospeech.data.layout import fit_representation
 from cospeech.errors import ConfigError, CospeechError, InputFileError, Terminated
 from cospeech.features.audio import preload_librosa
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
-from cospeech.motion import REPRESENTATIONS, MotionRepresentation, read_bvh
+from cospeech.features.text import NoTranscriptWarning
+from cospeech.motion import REPRESENTATIONS, MotionRepresentation
 from cospeech.parts import part_spec
 from cospeech.registry import registered_only
 
@@ -53,6 +55,7 @@ __all__ = [
     "load_manifest",
     "preprocess",
     "read_cached_clip",
+    "recipe_fps",
     "warn_no_word_vectors",
 ]
 
@@ -62,15 +65,41 @@ MANIFEST = "manifest.json"
 
 @dataclass
 class PreprocessSummary:
-    """What a preprocessing run did."""
+    """What a preprocessing run did.
+
+    Args:
+        written: Clips written by this run.
+        up_to_date: Clips already cached with the same spec.
+        problems: A line for each problem of the dataset (missing files; clips without a
+            transcript, as one line, when the features read transcripts).
+        failed: A line for each clip that could not be processed.
+        fps: The model's frame rate, which the cached motion is at.
+        resampled: Source frame rate -> clips whose motion was resampled from it to ``fps``.
+        rebuilt: Why clips cached before were processed again (another spec), or None.
+    """
 
     written: int = 0
     up_to_date: int = 0
     problems: list[str] = field(default_factory=list)
     failed: list[str] = field(default_factory=list)
+    fps: float = FPS
+    resampled: dict[float, int] = field(default_factory=dict)
+    rebuilt: str | None = None
+
+    @property
+    def usable(self) -> int:
+        """Clips the cache holds after the run."""
+        return self.written + self.up_to_date
 
     def __str__(self) -> str:
         lines = [f"{self.written} clip(s) written, {self.up_to_date} already up to date"]
+        if self.rebuilt:
+            lines.append(f"rebuilt: {self.rebuilt}")
+        if self.resampled:
+            rates = ", ".join(
+                f"{n} clip(s) at {rate:g} fps" for rate, n in sorted(self.resampled.items())
+            )
+            lines.append(f"motion resampled to the model's {self.fps:g} fps: {rates}")
         if self.failed:
             lines.append(f"{len(self.failed)} clip(s) failed:")
             lines += [f"  {f}" for f in self.failed]
@@ -95,21 +124,32 @@ def canonical_representation(spec: Any) -> dict[str, Any]:
 
 
 def check_cache_spec(
-    manifest: dict[str, Any], features: Any, representation: Any, cache: str | PathLike[str]
+    manifest: dict[str, Any],
+    features: Any,
+    representation: Any,
+    cache: str | PathLike[str],
+    fps: float | None = None,
 ) -> None:
-    """Refuses a cache preprocessed with other features or another representation.
+    """Refuses a cache preprocessed with other features, representation or frame rate.
 
     Args:
         manifest: The cache's manifest.
         features: The recipe's features spec, or None (not checked).
         representation: The recipe's representation spec, or None (not checked).
         cache: The cache folder, for the message.
+        fps: The recipe's frame rate (``data.fps``), or None (not checked).
 
     Raises:
         ConfigError: Naming the first field where the cache and the recipe differ, and both
             values.
     """
     cached = manifest["spec"]
+    if fps is not None and float(cached.get("fps", FPS)) != float(fps):
+        raise ConfigError(
+            f"{cache}: the cache was preprocessed at {cached.get('fps', FPS):g} fps but the "
+            f"recipe's data.fps is {fps:g}. Preprocess it again with this recipe, or use a "
+            "recipe that matches the cache"
+        )
     with registered_only():  # the manifest is a file: it names registered parts only
         for name, given, canonical in (
             ("features", features, canonical_features),
@@ -156,7 +196,17 @@ def warn_no_word_vectors(columns: int, where: str) -> None:
         )
 
 
+def recipe_fps(recipe: Any) -> float:
+    """The model's frame rate a recipe sets (``data.fps``), checked; 30 when it sets none."""
+    try:
+        fps = recipe_section(recipe, "fps")
+    except ConfigError:
+        return FPS
+    return check_model_rate(fps, SAMPLE_RATE)
+
+
 def _spec(recipe: Any, word_vectors: str | PathLike[str] | None) -> dict[str, Any]:
+    fps = recipe_fps(recipe)
     features = canonical_features(recipe_section(recipe, "features"))
     representation = canonical_representation(recipe_section(recipe, "representation"))
     wv = None
@@ -168,11 +218,21 @@ def _spec(recipe: Any, word_vectors: str | PathLike[str] | None) -> dict[str, An
     return {
         "version": CACHE_VERSION,
         "sample_rate": SAMPLE_RATE,
-        "fps": FPS,
+        "fps": fps,
         "features": features,
         "representation": representation,
         "word_vectors": wv,
     }
+
+
+def default_cache(root: Path, recipe: Any) -> Path:
+    """``<root>/.cospeech_cache/<key>``: a cache folder per features, representation and rate.
+
+    The key hashes the canonical spec without the word vectors (a new vector file rebuilds the
+    same folder, saying so).
+    """
+    spec = _spec(recipe, None)
+    return root / ".cospeech_cache" / _hash(spec)[:12]
 
 
 def _hash(spec: dict[str, Any]) -> str:
@@ -194,22 +254,34 @@ def _init_worker(
     _WORKER["hash"] = _hash(spec)
 
 
-def _process(entry: ClipEntry, out: Path, max_mismatch: float) -> tuple[str, str | None]:
-    """Processes one clip into ``out``; returns (clip, error message or None)."""
+Outcome = tuple[str, "str | None", "float | None"]
+
+
+def _process(entry: ClipEntry, out: Path, max_mismatch: float, fps: float) -> Outcome:
+    """Processes one clip into ``out``.
+
+    Returns:
+        The clip's label, an error message or None, and the rate its motion was resampled
+        from (None when it was at ``fps``, or has none).
+    """
     label = f"{entry.split}/{entry.name}"
     try:
         pipeline: FeaturePipeline = _WORKER["pipeline"]
         representation: MotionRepresentation = _WORKER["representation"]
-        clip = entry.load(motion=True)
+        clip = entry.load(motion=True, fps=fps)
         arrays: dict[str, NDArray[Any]] = {}
         if clip.motion is not None:
             audio_seconds, motion_seconds = clip.duration, clip.motion.duration
             if abs(audio_seconds - motion_seconds) > max_mismatch:
-                return label, (
+                return (
+                    label,
                     f"audio is {audio_seconds:.2f} s but motion {motion_seconds:.2f} s "
-                    f"(more than {max_mismatch} s apart)"
+                    f"(more than {max_mismatch} s apart)",
+                    None,
                 )
-        matrix = pipeline.extract(clip)
+        with warnings.catch_warnings():  # the summary counts clips without a transcript
+            warnings.simplefilter("ignore", NoTranscriptWarning)
+            matrix = pipeline.extract(clip)
         arrays["features"] = matrix.values
         if clip.motion is not None:
             motion = representation.encode(clip.motion)[: clip.n_frames]
@@ -219,12 +291,12 @@ def _process(entry: ClipEntry, out: Path, max_mismatch: float) -> tuple[str, str
         arrays["speaker"] = np.array(entry.speaker)
         arrays["spec_hash"] = np.array(_WORKER["hash"])
         _save_npz(out, arrays)
-        return label, None
+        return label, None, clip.source_fps
     except CospeechError as exc:
-        return label, str(exc)
+        return label, str(exc), None
     except Exception as exc:  # a clip must not stop the run; keep the cause for the summary
         tail = traceback.format_exception_only(type(exc), exc)[-1].strip()
-        return label, f"unexpected error: {tail}"
+        return label, f"unexpected error: {tail}", None
 
 
 def _save_npz(path: Path, arrays: dict[str, NDArray[Any]]) -> None:
@@ -324,7 +396,8 @@ def preprocess(
     cache.mkdir(parents=True, exist_ok=True)
     for stale in cache.rglob(TEMPORARY_GLOB):  # left by a killed run
         stale.unlink(missing_ok=True)
-    summary = PreprocessSummary()
+    fps = float(spec["fps"])
+    summary = PreprocessSummary(fps=fps)
     entries: list[ClipEntry] = []
     for split in splits or dataset.splits():
         found, problems = dataset.entries(split)
@@ -332,37 +405,50 @@ def preprocess(
         summary.problems += problems
     if not entries:
         raise ConfigError(
-            f"{root}: no clips found (expected <split>/wav/*.wav, or GENEA 2023's "
-            "<split>/main-agent/wav/*.wav, and metadata)"
+            f"{root}: no clips found (expected GENEA 2022's <split>/wav/*.wav with "
+            "<split>_metadata.csv, GENEA 2023's <split>/main-agent/wav/*.wav, or a plain "
+            "folder of name.wav + name.bvh)"
         )
+    if _WORKER["pipeline"].reads_transcript:
+        untimed = [f"{e.split}/{e.name}" for e in entries if e.tsv is None]
+        if untimed:
+            summary.problems.append(
+                f"{len(untimed)} of {len(entries)} clip(s) have no transcript (the first: "
+                f"{untimed[0]}): their word features are zero and silence comes from the audio"
+            )
 
     # The representation is fitted on the skeleton of the first clip with motion.
     rep_state = None
     with_motion = [e for e in entries if e.bvh is not None]
     if with_motion:
-        representation = _WORKER["representation"]
-        representation.fit(read_bvh(with_motion[0].bvh))  # type: ignore[arg-type]
-        rep_state = representation.state_dict()
+        assert with_motion[0].bvh is not None
+        _WORKER["representation"] = fit_representation(spec["representation"], with_motion[0].bvh)
+        rep_state = _WORKER["representation"].state_dict()
 
     todo = []
+    outdated = 0
     for entry in entries:
         out = cache / entry.split / f"{entry.name}.npz"
         if out.is_file() and _cached_hash(out) == spec_hash:
             summary.up_to_date += 1
         else:
             todo.append((entry, out))
+            outdated += out.is_file()
+    if outdated:
+        summary.rebuilt = f"{outdated} cached clip(s) {_rebuild_reason(cache, spec)}"
+        print(f"preprocess {cache}: rebuilding {summary.rebuilt}", file=sys.stderr)
     bar = tqdm(total=len(todo), desc="preprocess", unit="clip", disable=not progress or not todo)
     try:
         if workers == 0 or len(todo) <= 1:
-            results = (_process(e, out, max_mismatch) for e, out in todo)
-            for label, error in results:
-                _record(summary, label, error)
+            results = (_process(e, out, max_mismatch, fps) for e, out in todo)
+            for outcome in results:
+                _record(summary, *outcome)
                 bar.update()
         else:
             n = workers or min(4, os.cpu_count() or 1)
             preload_librosa()
             pool = ProcessPoolExecutor(n, initializer=_init_worker, initargs=(spec, wv, rep_state))
-            futures = [pool.submit(_process, e, out, max_mismatch) for e, out in todo]
+            futures = [pool.submit(_process, e, out, max_mismatch, fps) for e, out in todo]
             recorded = set()
             try:
                 for future in as_completed(futures):
@@ -389,11 +475,31 @@ def preprocess(
     return summary
 
 
-def _record(summary: PreprocessSummary, label: str, error: str | None) -> None:
+def _record(
+    summary: PreprocessSummary, label: str, error: str | None, source_fps: float | None
+) -> None:
     if error is None:
         summary.written += 1
+        if source_fps is not None:
+            rate = round(source_fps, 3)
+            summary.resampled[rate] = summary.resampled.get(rate, 0) + 1
     else:
         summary.failed.append(f"{label}: {error}")
+
+
+def _rebuild_reason(cache: Path, spec: dict[str, Any]) -> str:
+    """Why clips cached in ``cache`` are not up to date with ``spec``: the first difference."""
+    try:
+        old = json.loads((cache / MANIFEST).read_text(encoding="utf-8"))["spec"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return "were made with another spec (the cache has no readable manifest)"
+    where = _first_difference(old, spec, "data") if isinstance(old, dict) else None
+    if where is None:
+        return "were made with another spec"
+    key, was, now = where
+    key = key.replace("data.version", "the cache format")
+    key = key.replace("data.word_vectors", "the word vectors")
+    return f"were made with {key} {was!r}, the recipe has {now!r}"
 
 
 def _write_manifest(

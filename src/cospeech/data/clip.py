@@ -11,15 +11,39 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.data.transcript import Word, read_transcript
-from cospeech.errors import AudioError, TranscriptError
+from cospeech.errors import AudioError, ConfigError, CospeechError, TranscriptError
 from cospeech.motion import Motion, read_bvh
+from cospeech.motion.resample import check_fps, resample, same_rate
 
-__all__ = ["Clip", "audio_frame_count", "load_audio"]
+__all__ = ["Clip", "audio_frame_count", "check_model_rate", "load_audio"]
 
 #: Sample rate the preset's features are defined at (GENEA 2022 audio).
 SAMPLE_RATE = 44100
-#: Frame rate of features and motion.
+#: Frame rate of features and motion (the preset's; a recipe may set another, ``data.fps``).
 FPS = 30.0
+
+
+def check_model_rate(fps: float, sample_rate: int = SAMPLE_RATE, what: str = "data.fps") -> float:
+    """A model's frame rate, refused unless its frames fall on whole samples of the audio.
+
+    The features step through the audio ``sample_rate / fps`` samples a frame; a fractional step
+    (24 or 120 fps at 44.1 kHz) would drift from the motion by a frame a minute.
+
+    Raises:
+        ConfigError: Naming ``what``, the rate and the rates that work.
+    """
+    try:
+        value = check_fps(fps, what)
+    except CospeechError as exc:
+        raise ConfigError(str(exc)) from exc
+    hop = sample_rate / value
+    if abs(hop - round(hop)) > 1e-6:
+        raise ConfigError(
+            f"{what} {fps:g}: a frame would be {hop:g} samples of the {sample_rate} Hz audio; "
+            f"expected a rate that divides {sample_rate} (e.g. 25, 30, 50 or 60 at 44.1 kHz). "
+            "Motion at any rate is resampled to the model's rate when it is read"
+        )
+    return value
 
 
 def audio_frame_count(n_samples: int, sample_rate: int, fps: float = FPS) -> int:
@@ -113,6 +137,8 @@ class Clip:
         name: The clip's name (file stem), for messages.
         interlocutor: The other party's clip in a dyadic recording, or None.
         fps: Frame rate of features and motion.
+        source_fps: The frame rate of the motion file, when it was resampled to ``fps`` on
+            reading; None otherwise.
     """
 
     audio: NDArray[np.float32]
@@ -123,6 +149,7 @@ class Clip:
     name: str = "clip"
     interlocutor: Clip | None = None
     fps: float = FPS
+    source_fps: float | None = None
 
     @classmethod
     def from_files(
@@ -132,11 +159,19 @@ class Clip:
         speaker: int | None = None,
         bvh: str | PathLike[str] | None = None,
         sample_rate: int | None = SAMPLE_RATE,
+        fps: float = FPS,
     ) -> Clip:
-        """Loads a clip from its files (see :func:`load_audio` for the audio rules)."""
+        """Loads a clip from its files (see :func:`load_audio` for the audio rules).
+
+        Motion at another rate than ``fps`` is resampled to it
+        (:func:`cospeech.motion.resample`), and :attr:`source_fps` says from which.
+        """
         audio, rate = load_audio(wav, sample_rate)
         words = None if tsv is None else read_transcript(tsv)
         motion = None if bvh is None else read_bvh(bvh)
+        source_fps = None
+        if motion is not None and not same_rate(motion.fps, fps):
+            source_fps, motion = motion.fps, resample(motion, fps)
         if words:
             # Against the longer recording: an audio/motion mismatch has its own message.
             duration = max(len(audio) / rate, 0.0 if motion is None else motion.duration)
@@ -148,6 +183,8 @@ class Clip:
             speaker=speaker,
             motion=motion,
             name=Path(wav).stem,
+            fps=fps,
+            source_fps=source_fps,
         )
 
     @property

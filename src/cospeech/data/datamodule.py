@@ -18,12 +18,14 @@ from cospeech.config import to_container
 from cospeech.data.batch import GestureBatch, collate_clips
 from cospeech.data.cache import (
     check_cache_spec,
+    default_cache,
     feature_stats,
     load_manifest,
     preprocess,
     read_cached_clip,
     warn_no_word_vectors,
 )
+from cospeech.data.clip import FPS, SAMPLE_RATE, check_model_rate
 from cospeech.errors import ConfigError
 from cospeech.features.pipeline import FeaturePipeline
 from cospeech.motion.representations import MotionRepresentation
@@ -94,7 +96,9 @@ class GestureDataModule(lightning.LightningDataModule):
 
     Give either a ready ``cache``, or the dataset ``root`` with the recipe's ``features`` and
     ``representation``: :meth:`prepare_data` then preprocesses the dataset into ``cache``
-    (default ``<root>/.cospeech_cache``), skipping clips already cached with the same spec.
+    (default ``<root>/.cospeech_cache/<spec>``, a folder per features, representation and
+    frame rate, so that several recipes on one root keep their caches), skipping clips already
+    cached with the same spec.
 
     Args:
         cache: The cache folder.
@@ -116,6 +120,9 @@ class GestureDataModule(lightning.LightningDataModule):
         num_workers: DataLoader worker processes.
         preprocess_workers: Processes for preprocessing (default: up to 4).
         normalize: Apply the cache's training-set feature statistics.
+        fps: The model's frame rate (30 in the preset): features are computed at it, and
+            motion at any other rate is resampled to it when it is read. It must divide the
+            audio's 44.1 kHz into whole samples (25, 30, 50, 60, ...).
     """
 
     def __init__(
@@ -137,8 +144,10 @@ class GestureDataModule(lightning.LightningDataModule):
         num_workers: int = 0,
         preprocess_workers: int | None = None,
         normalize: bool = True,
+        fps: float = FPS,
     ) -> None:
         super().__init__()
+        fps = check_model_rate(fps, SAMPLE_RATE)
         for name, value, low in (
             ("batch_size", batch_size, 1),
             ("crop_frames", crop_frames, 1),
@@ -172,6 +181,7 @@ class GestureDataModule(lightning.LightningDataModule):
                 "num_workers": num_workers,
                 "preprocess_workers": preprocess_workers,
                 "normalize": normalize,
+                "fps": fps,
             }
         )
         if cache is None and root is None:
@@ -179,11 +189,13 @@ class GestureDataModule(lightning.LightningDataModule):
         if root is not None and (features is None or representation is None):
             raise ConfigError("data: preprocessing 'root' needs 'features' and 'representation'")
         self.root = None if root is None else Path(root)
-        self.cache = Path(cache) if cache is not None else Path(str(root)) / ".cospeech_cache"
+        self.fps = fps
         self.spec = {
             "features": self.hparams["features"],
             "representation": self.hparams["representation"],
+            "fps": fps,
         }
+        self.cache = Path(cache) if cache is not None else default_cache(Path(str(root)), self.spec)
         self.word_vectors = word_vectors
         self.batch_size = batch_size
         self.crop_frames = crop_frames
@@ -225,7 +237,11 @@ class GestureDataModule(lightning.LightningDataModule):
             return
         self.manifest = load_manifest(self.cache)
         check_cache_spec(
-            self.manifest, self.spec["features"], self.spec["representation"], self.cache
+            self.manifest,
+            self.spec["features"],
+            self.spec["representation"],
+            self.cache,
+            fps=self.fps,
         )
         absent = self.manifest.get("absent_word_vectors", 0)
         warn_no_word_vectors(absent, f"data.cache {self.cache}")

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
 
-from cospeech.data.clip import SAMPLE_RATE, Clip
+from cospeech.data.clip import FPS, SAMPLE_RATE, Clip
 from cospeech.errors import MetadataError
 
 __all__ = ["ClipEntry", "Genea2022Dataset", "find_clip", "metadata_path", "read_metadata"]
@@ -40,10 +40,12 @@ class ClipEntry:
     speaker: int
     has_fingers: bool
 
-    def load(self, sample_rate: int | None = SAMPLE_RATE, motion: bool = True) -> Clip:
-        """The clip, with its motion when it has one and ``motion`` is set."""
+    def load(
+        self, sample_rate: int | None = SAMPLE_RATE, motion: bool = True, fps: float = FPS
+    ) -> Clip:
+        """The clip at ``fps``, with its motion when it has one and ``motion`` is set."""
         bvh = self.bvh if motion else None
-        return Clip.from_files(self.wav, self.tsv, self.speaker, bvh, sample_rate)
+        return Clip.from_files(self.wav, self.tsv, self.speaker, bvh, sample_rate, fps)
 
 
 def read_metadata(
@@ -149,8 +151,8 @@ class Genea2022Dataset:
     def entries(self, split: str) -> tuple[list[ClipEntry], list[str]]:
         """The split's clips, and a line for each problem in it.
 
-        Clips with missing audio or motion are left out; a missing transcript only gives
-        silent text features.
+        Clips with missing audio or motion are left out; a clip without a transcript has
+        ``tsv`` None (its text features are silence).
         """
         metadata = self._metadata_path(split)
         if metadata is None:
@@ -176,7 +178,9 @@ def find_clip(
     """The entry of clip ``name`` in ``folder/{wav,tsv,bvh}``, or None (a line in ``problems``).
 
     A clip without audio, or without motion where ``folder/bvh`` exists, is left out; a missing
-    transcript is only reported. ``label`` names the clip in problems (default ``split/name``).
+    transcript gives an entry without one (``tsv`` None): whether that matters depends on the
+    features, so the caller says so once. ``label`` names the clip in problems (default
+    ``split/name``).
     """
     label = label or f"{split}/{name}"
     wav, tsv, bvh = (folder / kind / f"{name}.{kind}" for kind in ("wav", "tsv", "bvh"))
@@ -187,8 +191,6 @@ def find_clip(
     if has_motion and not bvh.is_file():
         problems.append(f"{label}: missing {bvh}")
         return None
-    if not tsv.is_file():
-        problems.append(f"{label}: no transcript {tsv}; text features are silence")
     return ClipEntry(
         name=name,
         split=split,

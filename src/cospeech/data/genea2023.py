@@ -15,7 +15,8 @@ from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
 
-from cospeech.data.clip import SAMPLE_RATE, Clip
+from cospeech.data.clip import FPS, SAMPLE_RATE, Clip
+from cospeech.data.folder import FolderDataset
 from cospeech.data.genea2022 import (
     ClipEntry,
     Genea2022Dataset,
@@ -78,14 +79,16 @@ class DyadicEntry(ClipEntry):
             interlocutor=interlocutor,
         )
 
-    def load(self, sample_rate: int | None = SAMPLE_RATE, motion: bool = True) -> Clip:
+    def load(
+        self, sample_rate: int | None = SAMPLE_RATE, motion: bool = True, fps: float = FPS
+    ) -> Clip:
         """The main agent's clip with :attr:`Clip.interlocutor` set.
 
         The interlocutor keeps its motion whenever it has one (it is an input); ``motion``
         applies to the main agent's.
         """
-        clip = super().load(sample_rate, motion)
-        clip.interlocutor = self.interlocutor.load(sample_rate, motion=True)
+        clip = super().load(sample_rate, motion, fps)
+        clip.interlocutor = self.interlocutor.load(sample_rate, motion=True, fps=fps)
         return clip
 
 
@@ -189,11 +192,15 @@ class Genea2023Dataset:
 
 def open_dataset(
     root: str | PathLike[str], n_speakers: int | None = None
-) -> Genea2022Dataset | Genea2023Dataset:
-    """The dataset at ``root``: GENEA 2023's dyadic layout or GENEA 2022's.
+) -> Genea2022Dataset | Genea2023Dataset | FolderDataset:
+    """The dataset at ``root``: GENEA 2023's dyadic layout, a plain folder, or GENEA 2022's.
 
-    GENEA 2023's when a split folder holds ``main-agent`` and ``interloctr``.
+    GENEA 2023's when a split folder holds ``main-agent`` and ``interloctr``; a plain folder
+    (:class:`~cospeech.data.folder.FolderDataset`) when ``.wav`` files sit in the root or in
+    split folders without metadata.
     """
     if Path(root).is_dir() and Genea2023Dataset.is_layout(root):
         return Genea2023Dataset(root, n_speakers)
+    if FolderDataset.is_layout(root):
+        return FolderDataset(root, n_speakers)
     return Genea2022Dataset(root, n_speakers)

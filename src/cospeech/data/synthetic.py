@@ -302,6 +302,7 @@ def write_synthetic_corpus(
     n_speakers: int = 3,
     seed: int = 0,
     sample_rate: int = 44100,
+    fps: float = 30.0,
 ) -> Path:
     """Writes the corpus and returns ``root``.
 
@@ -313,13 +314,15 @@ def write_synthetic_corpus(
         n_speakers: Speakers, assigned in turn; metadata ids start at 1.
         seed: Equal seeds give equal corpora.
         sample_rate: Audio rate (44.1 kHz as GENEA 2022).
+        fps: Frame rate of the motion (30 as GENEA 2022); the motion is made at it, not
+            resampled.
     """
     speakers = [SyntheticSpeaker.make(i, n_speakers) for i in range(n_speakers)]
 
     def write(folder: Path, name: str, number: int, motion: bool) -> list[object]:
         speaker = number % n_speakers
         audio, rows, clip_motion = synthesize_clip(
-            seconds, speakers[speaker], seed * 100003 + number, sample_rate
+            seconds, speakers[speaker], seed * 100003 + number, sample_rate, fps
         )
         _write_clip(folder, name, audio, rows, clip_motion if motion else None, sample_rate)
         return [name, "no_finger", speaker + 1]
@@ -334,6 +337,7 @@ def write_synthetic_dyadic_corpus(
     n_speakers: int = 3,
     seed: int = 0,
     sample_rate: int = 44100,
+    fps: float = 30.0,
 ) -> Path:
     """Writes a corpus in the GENEA 2023 dyadic layout and returns ``root``.
 
@@ -349,7 +353,7 @@ def write_synthetic_dyadic_corpus(
     def write(folder: Path, name: str, number: int, motion: bool) -> list[object]:
         main, other = number % n_speakers, (number + 1) % n_speakers
         (audio, rows, main_motion), (other_audio, other_rows, other_motion) = synthesize_dyadic(
-            seconds, speakers[main], speakers[other], seed * 100003 + 2 * number, sample_rate
+            seconds, speakers[main], speakers[other], seed * 100003 + 2 * number, sample_rate, fps
         )
         _write_clip(folder / MAIN, name, audio, rows, main_motion if motion else None, sample_rate)
         _write_clip(folder / INTERLOCUTOR, name, other_audio, other_rows, other_motion, sample_rate)

@@ -64,6 +64,11 @@ class FeatureExtractor(Part, ABC):
         """Columns that take word vectors but have none loaded, so are all zero."""
         return 0
 
+    @property
+    def reads_transcript(self) -> bool:
+        """Whether the columns come from the clip's transcript (a clip without one matters)."""
+        return False
+
     @abstractmethod
     def extract(self, clip: Clip) -> NDArray[np.floating]:
         """``(T, dim)`` with ``T >= clip.n_frames``: the extractor's own frames."""

@@ -67,6 +67,10 @@ class InterlocutorFeatures(FeatureExtractor):
     def absent_word_vectors(self) -> int:  # noqa: D102
         return self.inner.absent_word_vectors
 
+    @property
+    def reads_transcript(self) -> bool:  # noqa: D102
+        return self.inner.reads_transcript
+
     def extract(self, clip: Clip) -> NDArray[np.floating]:  # noqa: D102
         return self.inner(_other(clip, self.group))
 

@@ -121,6 +121,11 @@ class FeaturePipeline:
         return sum(e.absent_word_vectors for e in self.extractors)
 
     @property
+    def reads_transcript(self) -> bool:
+        """Whether any extractor reads the clips' transcripts."""
+        return any(e.reads_transcript for e in self.extractors)
+
+    @property
     def names(self) -> list[str]:
         """Name of every column."""
         return [n for e in self.extractors for n in e.names]

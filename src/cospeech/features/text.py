@@ -14,7 +14,15 @@ from cospeech.data.transcript import Word
 from cospeech.features.base import FEATURES, FeatureError, FeatureExtractor
 from cospeech.features.word_vectors import WordVectors
 
-__all__ = ["TranscriptExtractor", "clean_token", "quiet_frames"]
+__all__ = ["NoTranscriptWarning", "TranscriptExtractor", "clean_token", "quiet_frames"]
+
+
+class NoTranscriptWarning(UserWarning):
+    """A clip without a transcript went through the transcript features (their text is zero).
+
+    Preprocessing counts these into one summary line instead of a warning per clip.
+    """
+
 
 _PUNCTUATION = str.maketrans("", "", string.punctuation)
 
@@ -101,6 +109,10 @@ class TranscriptExtractor(FeatureExtractor):
         return self.vector_dim + 2
 
     @property
+    def reads_transcript(self) -> bool:  # noqa: D102
+        return True
+
+    @property
     def names(self) -> list[str]:  # noqa: D102
         return [f"word_{i}" for i in range(self.vector_dim)] + ["laughter", "silence"]
 
@@ -111,6 +123,7 @@ class TranscriptExtractor(FeatureExtractor):
             warnings.warn(
                 f"clip {clip.name!r} has no transcript: word vectors and laughter are zero, "
                 "silence is taken from the audio energy",
+                NoTranscriptWarning,
                 stacklevel=3,
             )
             out = self.features([], clip.n_frames, clip.fps)

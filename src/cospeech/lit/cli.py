@@ -81,9 +81,34 @@ class GestureCLI(LightningCLI):
         return {name: {*skip, "weights_only"} for name, skip in LightningCLI.subcommands().items()}
 
     def parse_arguments(self, parser: Any, args: Any) -> None:
-        """Parses as Lightning does, keeping the command line for :meth:`_parse_ckpt_path`."""
+        """Parses as Lightning does, keeping the command line for :meth:`_parse_ckpt_path`.
+
+        ``--print_config`` prints the network's sizes as the data gives them where the recipe
+        leaves them null (jsonargparse would print them before they are known).
+        """
         self._argv = [a for a in args if isinstance(a, str)] if isinstance(args, list) else []
-        super().parse_arguments(parser, args)
+        printing = [a for a in self._argv if a.split("=", 1)[0] == "--print_config"]
+        if not printing:
+            super().parse_arguments(parser, args)
+            return
+        super().parse_arguments(parser, [a for a in args if a not in printing])
+        subcommand = self.config.get("subcommand")
+        config = self.config[subcommand] if subcommand else self.config
+        sizes_from_data(config, quiet=True)
+        flags = [f for f in printing[-1].partition("=")[2].split(",") if f]
+        known = {"skip_default", "skip_unset"}
+        if set(flags) - known:
+            raise UsageError(f"--print_config: flags are {', '.join(sorted(known))}, got {flags}")
+        dump = self._parser(subcommand).dump(
+            config, skip_validation=True, **{flag: True for flag in flags}
+        )
+        sys.stdout.write(dump)
+        raise SystemExit(0)
+
+    def before_instantiate_classes(self) -> None:
+        """Fills the network sizes a recipe leaves null from the data (:func:`sizes_from_data`)."""
+        config = self.config[self.subcommand] if self.subcommand else self.config
+        sizes_from_data(config)
 
     def instantiate_classes(self) -> None:
         """Builds model, data and trainer; a value a class refuses is a usage error (exit 2)."""
@@ -167,6 +192,39 @@ class GestureCLI(LightningCLI):
         """Says what the run produced: checkpoint, step, logs, metrics."""
         if self.trainer.global_rank == 0:
             print(fit_summary(self.trainer), file=sys.stderr)
+
+
+def sizes_from_data(config: Namespace, quiet: bool = False) -> None:
+    """Sets ``model.network``'s null ``in_dim``/``out_dim`` from the data's layout, in place.
+
+    Prints the sizes chosen (unless ``quiet``); a network given whole, or sizes given, are left
+    as they are.
+    """
+    from cospeech.data.layout import data_layout
+
+    init_args = config.get("model.network.init_args")
+    if not isinstance(init_args, Namespace):
+        return
+    missing = [k for k in ("in_dim", "out_dim") if k in init_args and init_args[k] is None]
+    if not missing:
+        return
+    data = config.get("data")
+    data = data.as_dict() if isinstance(data, Namespace) else dict(data or {})
+    try:
+        layout = data_layout(
+            data.get("features"), data.get("representation"), data.get("root"), data.get("cache")
+        )
+    except ConfigError as exc:
+        raise UsageError(str(exc)) from exc
+    if "out_dim" in missing and layout.out_dim is None:
+        raise UsageError(
+            "model.network.init_args.out_dim is null, and the data has no motion to take it "
+            "from; give data.root with motion, or a number"
+        )
+    for key in missing:
+        init_args[key] = getattr(layout, key)
+    if not quiet:
+        print(f"cospeech: the network's sizes from the data: {layout.describe()}", file=sys.stderr)
 
 
 def _model_options(argv: Sequence[str]) -> list[str]:

@@ -21,7 +21,7 @@ import torch
 from torch import Tensor, nn
 
 from cospeech.config import instantiate, to_container
-from cospeech.errors import GenerationOptionError
+from cospeech.errors import ConfigError, GenerationOptionError
 from cospeech.nn.output import GestureOutput
 from cospeech.parts import Part
 from cospeech.registry import Registry
@@ -29,7 +29,25 @@ from cospeech.registry import Registry
 if TYPE_CHECKING:
     from cospeech.losses import WeightedSum
 
-__all__ = ["NETWORKS", "GestureNetwork", "NetworkStream", "build_network"]
+__all__ = ["NETWORKS", "GestureNetwork", "NetworkStream", "build_network", "data_size"]
+
+
+def data_size(name: str, value: int | None) -> int:
+    """A network's ``in_dim`` or ``out_dim``, which a recipe may leave to the data (null).
+
+    ``cospeech fit`` fills a null size from the data (the features' columns, the
+    representation's channels) before it builds the network; anything else needs a number.
+
+    Raises:
+        ConfigError: If ``value`` is None.
+    """
+    if value is None:
+        raise ConfigError(
+            f"model.network.{name} is null: `cospeech fit` takes it from the data (the "
+            "features' columns, the motion representation's channels); a network built by "
+            "itself needs a number"
+        )
+    return value
 
 
 class NetworkStream(ABC):

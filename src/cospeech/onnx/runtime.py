@@ -126,7 +126,7 @@ class OnnxGenerator:
         if isinstance(wav, Clip):
             clip = wav if speaker is None else dataclasses.replace(wav, speaker=speaker)
         else:
-            clip = Clip.from_files(wav, tsv, speaker, None, self.sample_rate)
+            clip = Clip.from_files(wav, tsv, speaker, None, self.sample_rate, self.fps)
         values = self.values(self.features(clip))
         return decode_output(values, self.representation, self.smoothing, self.fps)
 

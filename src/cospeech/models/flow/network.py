@@ -25,7 +25,7 @@ from torch import Tensor
 
 from cospeech.config import instantiate
 from cospeech.errors import ConfigError, GenerationOptionError
-from cospeech.models.base import NETWORKS, GestureNetwork
+from cospeech.models.base import NETWORKS, GestureNetwork, data_size
 from cospeech.models.flow.solvers import SOLVERS, ODESolver
 from cospeech.models.flow.transformer import FlowTransformer
 from cospeech.nn.attention.base import length_mask
@@ -86,8 +86,8 @@ class FlowGesture(GestureNetwork):
 
     def __init__(
         self,
-        in_dim: int = 427,
-        out_dim: int = 78,
+        in_dim: int | None = 427,
+        out_dim: int | None = 78,
         dim: int = 256,
         layers: int = 6,
         heads: int = 4,
@@ -100,6 +100,7 @@ class FlowGesture(GestureNetwork):
         seed_frames: int = 30,
     ) -> None:
         super().__init__()
+        in_dim, out_dim = data_size("in_dim", in_dim), data_size("out_dim", out_dim)
         for name, value in (("in_dim", in_dim), ("out_dim", out_dim), ("dim", dim)):
             check_range(f"model.network.{name}", value, 1, 1_000_000, whole=True)
         check_range("model.network.layers", layers, 1, 1000, whole=True)

@@ -11,7 +11,7 @@ from torch import Tensor
 from cospeech.config import instantiate
 from cospeech.errors import ConfigError, GenerationError
 from cospeech.execution.fused import InferenceCell
-from cospeech.models.base import NETWORKS, GestureNetwork, NetworkStream
+from cospeech.models.base import NETWORKS, GestureNetwork, NetworkStream, data_size
 from cospeech.models.tacotron2.layers import Decoder, Encoder, Postnet
 from cospeech.nn.attention import ATTENTIONS, Attention, LocalityConstrainedAttention, length_mask
 from cospeech.nn.output import GestureOutput
@@ -28,8 +28,10 @@ class Tacotron2Gesture(GestureNetwork):
     """The seed's Tacotron2 gesture model with a swappable attention.
 
     Args:
-        in_dim: Input features (427).
-        out_dim: Motion channels (78 full body, 57 upper body).
+        in_dim: Input features (427); null in a recipe: the features' (see
+            :func:`~cospeech.models.data_size`).
+        out_dim: Motion channels (78 full body, 57 upper body); null in a recipe: the
+            representation's on the data's skeleton.
         encoder_dim: Encoder width (512).
         encoder_convolutions: Encoder convolutions (3).
         encoder_kernel: Their width (5).
@@ -57,8 +59,8 @@ class Tacotron2Gesture(GestureNetwork):
 
     def __init__(
         self,
-        in_dim: int = 427,
-        out_dim: int = 78,
+        in_dim: int | None = 427,
+        out_dim: int | None = 78,
         encoder_dim: int = 512,
         encoder_convolutions: int = 3,
         encoder_kernel: int = 5,
@@ -80,6 +82,7 @@ class Tacotron2Gesture(GestureNetwork):
         inference_prenet_dropout: bool = True,
     ) -> None:
         super().__init__()
+        in_dim, out_dim = data_size("in_dim", in_dim), data_size("out_dim", out_dim)
         given: Any = attention
         if given is None:
             built: Attention = LocalityConstrainedAttention(attention_rnn_dim, encoder_dim)

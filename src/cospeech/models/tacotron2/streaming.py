@@ -175,8 +175,8 @@ class StreamingTacotron2(Tacotron2Gesture):
 
     def __init__(
         self,
-        in_dim: int = 427,
-        out_dim: int = 78,
+        in_dim: int | None = 427,
+        out_dim: int | None = 78,
         encoder_dim: int = 512,
         encoder_convolutions: int = 3,
         encoder_kernel: int = 5,

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from fnmatch import fnmatchcase
 from typing import Any, Literal
 
 import numpy as np
@@ -29,27 +30,37 @@ class MotionRepresentation(Part, ABC):
     """Maps motions to ``(T, D)`` matrices and back.
 
     Args:
-        joints: Joints to model, in output order; ``None`` for every joint with rotation
-            channels.
+        joints: Joints to model, in output order: names, or shell-style patterns (``*``, ``?``,
+            ``[...]``; ``"Left*"``) that add every joint with rotation channels they match, in
+            the skeleton's order; ``None`` for every joint with rotation channels.
         root: Joint whose ``X/Y/Zposition`` channels form the root translation block (the last 3
-            columns), or ``None`` for no translation.
+            columns); ``"auto"`` for the hierarchy's root that has them; ``None`` for no
+            translation.
         fill: Pose of the channels not modelled on :meth:`decode`: ``"rest"`` (zero rotations,
             positions equal to offsets) or ``"mean"`` (the fitted motions' mean).
+        exclude: Patterns of joints left out of ``joints`` (``["*End", "*Finger*"]``), matched
+            without regard to case.
 
     Subclasses implement :meth:`joint_channel_names`, :meth:`_encode` and :meth:`_decode`.
     """
 
     def __init__(
-        self, joints: Sequence[str] | None = None, root: str | None = None, fill: Fill = "rest"
+        self,
+        joints: Sequence[str] | None = None,
+        root: str | None = None,
+        fill: Fill = "rest",
+        exclude: Sequence[str] = (),
     ) -> None:
         if fill not in ("rest", "mean"):
             raise MotionError(f"fill must be 'rest' or 'mean', got {fill!r}")
         self.joints = None if joints is None else list(joints)
+        self.exclude = list(exclude)
         self.root = root
         self.fill = fill
         self._skeleton: Skeleton | None = None
         self._fill_channels: NDArray[np.float64] | None = None
         self._joint_index: list[int] = []
+        self._root: str | None = None
         self._root_columns: list[int] = []
 
     # ----------------------------------------------------------------------------------------
@@ -72,25 +83,66 @@ class MotionRepresentation(Part, ABC):
         return self
 
     def _bind(self, skeleton: Skeleton, fill: NDArray[np.float64]) -> None:
-        joints = self.joints
-        if joints is None:
-            joints = [
-                skeleton.names[j] for j in range(skeleton.n_joints) if skeleton.rotation_order(j)
-            ]
-        index = skeleton.indices(joints)
-        if len(set(index)) != len(index):
-            raise MotionError("a joint is listed twice in the representation's joints")
-        root_columns = (
-            None if self.root is None else skeleton.position_columns(skeleton.index(self.root))
-        )
-        if self.root is not None and root_columns is None:
-            raise MotionError(
-                f"root joint {self.root!r} has no Xposition/Yposition/Zposition channels"
-            )
-        self._skeleton, self._joint_index = skeleton, index
+        index = skeleton.indices(self.select_joints(skeleton))
+        root = self.root_joint(skeleton)
+        root_columns = None if root is None else skeleton.position_columns(skeleton.index(root))
+        if root is not None and root_columns is None:
+            raise MotionError(f"root joint {root!r} has no Xposition/Yposition/Zposition channels")
+        self._skeleton, self._joint_index, self._root = skeleton, index, root
         self._root_columns = root_columns or []
         self._fill_channels = np.asarray(fill, dtype=np.float64).copy()
         self._check_joints(skeleton, index)
+
+    def select_joints(self, skeleton: Skeleton) -> list[str]:
+        """The joints of ``skeleton`` this representation models: ``joints`` less ``exclude``.
+
+        Raises:
+            MotionError: A pattern that matches no joint, a name listed twice, or nothing left.
+        """
+        rotating = [n for j, n in enumerate(skeleton.names) if skeleton.rotation_order(j)]
+        if self.joints is None:
+            chosen = rotating
+        else:
+            chosen = []
+            for entry in self.joints:
+                if not any(c in entry for c in "*?["):
+                    if entry in chosen:
+                        raise MotionError(
+                            f"joint {entry!r} is listed twice in the representation's joints"
+                        )
+                    chosen.append(entry)
+                    continue
+                matched = [n for n in rotating if fnmatchcase(n, entry) and n not in chosen]
+                if not any(fnmatchcase(n, entry) for n in rotating):
+                    raise MotionError(
+                        f"joints: the pattern {entry!r} matches no joint with rotation channels "
+                        f"(the skeleton has {skeleton.n_joints}, e.g. "
+                        f"{', '.join(skeleton.names[:5])})"
+                    )
+                chosen += matched
+        left = [n for n in chosen if not any(_matches(n, p) for p in self.exclude)]
+        if not left and self.root_joint(skeleton) is None:
+            raise MotionError(
+                f"no joint left to model: exclude {self.exclude} leaves none of "
+                f"{len(chosen)} joint(s)"
+            )
+        return left
+
+    def root_joint(self, skeleton: Skeleton) -> str | None:
+        """The joint of the root translation in ``skeleton`` (``"auto"`` resolved), or None.
+
+        Raises:
+            MotionError: ``"auto"`` on a skeleton whose roots have no position channels.
+        """
+        if self.root != "auto":
+            return self.root
+        for j in np.flatnonzero(skeleton.parents < 0):
+            if skeleton.position_columns(int(j)) is not None:
+                return skeleton.names[int(j)]
+        raise MotionError(
+            f"root 'auto': no root joint of the skeleton ({skeleton.names[0]!r}) has "
+            "Xposition/Yposition/Zposition channels; give root: null for no translation"
+        )
 
     def _check_joints(self, skeleton: Skeleton, joints: list[int]) -> None:
         """Hook: subclasses refuse joints they cannot represent (default: accept all)."""
@@ -151,8 +203,8 @@ class MotionRepresentation(Part, ABC):
     def channel_names(self) -> list[str]:
         """Name of every output column; the root translation block comes last."""
         names = [n for j in self.joint_names for n in self.joint_channel_names(j)]
-        if self.root is not None:
-            names += [f"{self.root}_{axis}position" for axis in "XYZ"]
+        if self._root is not None:
+            names += [f"{self._root}_{axis}position" for axis in "XYZ"]
         return names
 
     @property
@@ -163,7 +215,7 @@ class MotionRepresentation(Part, ABC):
     @property
     def root_slice(self) -> slice | None:
         """Columns of the root translation, or None."""
-        return None if self.root is None else slice(self.dim - 3, self.dim)
+        return None if self._root is None else slice(self.dim - 3, self.dim)
 
     # ----------------------------------------------------------------------------------------
     # encode / decode
@@ -205,7 +257,14 @@ class MotionRepresentation(Part, ABC):
 
     def __repr__(self) -> str:
         joints = "all" if self.joints is None else f"{len(self.joints)} joints"
+        if self.exclude:
+            joints += f" but {self.exclude}"
         return f"{type(self).__name__}({joints}, root={self.root!r}, fill={self.fill!r})"
+
+
+def _matches(name: str, pattern: str) -> bool:
+    """Whether a joint name matches a shell-style pattern, ignoring case."""
+    return fnmatchcase(name.lower(), pattern.lower())
 
 
 REPRESENTATIONS: Registry[MotionRepresentation] = Registry(

@@ -1,0 +1,142 @@
+"""What a recipe leaves to the data: the network's sizes, from the features and the skeleton.
+
+A recipe for one's own motion capture need not count channels: with ``model.network``'s
+``in_dim`` or ``out_dim`` null, ``cospeech fit`` reads them here before it builds the network
+(the feature pipeline's columns; the representation fitted on the first clip with motion, or
+the cache's manifest), prints what it chose and writes it to the checkpoint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+from cospeech.config import instantiate, to_container
+from cospeech.errors import ConfigError, MotionError
+from cospeech.features.pipeline import FeaturePipeline
+from cospeech.motion import REPRESENTATIONS, MotionRepresentation, read_bvh
+
+__all__ = ["DataLayout", "data_layout", "first_motion", "fit_representation"]
+
+#: The packaged overlay recipe for skeletons other than GENEA's.
+OWN_SKELETON = "own_skeleton"
+
+
+@dataclass(frozen=True)
+class DataLayout:
+    """The sizes the data gives a network.
+
+    Args:
+        in_dim: Feature columns per frame.
+        out_dim: Motion channels per frame, or None when the data has no motion.
+        joints: The joints the representation models.
+        root: The joint of the root translation, or None.
+        skeleton_joints: Joints of the data's skeleton.
+        source: What the motion's layout was read from (a BVH file, a cache manifest).
+    """
+
+    in_dim: int
+    out_dim: int | None
+    joints: tuple[str, ...] = ()
+    root: str | None = None
+    skeleton_joints: int = 0
+    source: str = ""
+
+    def describe(self) -> str:
+        """One line: the sizes and where they come from."""
+        if self.out_dim is None:
+            return f"in_dim {self.in_dim} (no motion in the data)"
+        if not self.joints:
+            return f"in_dim {self.in_dim}, out_dim {self.out_dim} ({self.source})"
+        root = f" + root {self.root} translation" if self.root else ""
+        return (
+            f"in_dim {self.in_dim}, out_dim {self.out_dim} ({len(self.joints)} of the "
+            f"{self.skeleton_joints} joints{root}; {self.source})"
+        )
+
+
+def fit_representation(spec: Any, bvh: str | PathLike[str]) -> MotionRepresentation:
+    """The recipe's representation, fitted to the skeleton of the motion file ``bvh``.
+
+    Raises:
+        ConfigError: The representation does not fit the skeleton (it names joints that the
+            file lacks, say); the message names the file and the overlay for one's own
+            skeleton.
+    """
+    representation = instantiate(spec, REPRESENTATIONS, field="representation")
+    motion = read_bvh(bvh)
+    try:
+        representation.fit(motion)
+    except MotionError as exc:
+        sk = motion.skeleton
+        raise ConfigError(
+            f"{bvh}: the recipe's data.representation does not fit this skeleton ({sk.n_joints} "
+            f"joints, root {sk.names[0]!r}): {exc}. For a skeleton of your own add `--config "
+            f"{OWN_SKELETON}` (every joint but fingers and end joints, the root from the "
+            "hierarchy, the network's sizes from the data; see 'Your own data' in the docs)"
+        ) from exc
+    return representation
+
+
+def first_motion(root: str | PathLike[str]) -> Path | None:
+    """The motion file of the first clip with motion in a dataset (splits in order), or None."""
+    from cospeech.data.genea2023 import open_dataset
+
+    dataset = open_dataset(root)
+    for split in dataset.splits():
+        entries, _ = dataset.entries(split)
+        for entry in entries:
+            if entry.bvh is not None:
+                return entry.bvh
+    return None
+
+
+def data_layout(
+    features: Any,
+    representation: Any,
+    root: str | PathLike[str] | None = None,
+    cache: str | PathLike[str] | None = None,
+) -> DataLayout:
+    """The sizes of a dataset (``root``) or of a ready cache (``cache``, preferred when built).
+
+    Args:
+        features: The recipe's ``data.features`` spec.
+        representation: Its ``data.representation`` spec.
+        root: The dataset root, or None.
+        cache: The cache folder, or None.
+
+    Raises:
+        ConfigError: Neither gives motion where it is needed, or the representation does not
+            fit the skeleton.
+    """
+    from cospeech.data.cache import MANIFEST, load_manifest
+
+    if cache is not None and (Path(cache) / MANIFEST).is_file():
+        manifest = load_manifest(cache)
+        rep = manifest.get("representation")
+        channels = None if rep is None else len(rep["channels"])
+        skeleton = {} if rep is None else rep["state"]["skeleton"]
+        return DataLayout(
+            in_dim=len(manifest["feature_names"]),
+            out_dim=channels,
+            joints=(),
+            skeleton_joints=len(skeleton.get("names", [])),
+            source=f"the cache {cache}",
+        )
+    pipeline = FeaturePipeline.from_config(to_container(features))
+    if root is None:
+        raise ConfigError("data: give 'root' (a dataset) or 'cache' to take the sizes from")
+    bvh = first_motion(root)
+    if bvh is None:
+        return DataLayout(in_dim=pipeline.dim, out_dim=None, source=str(root))
+    fitted = fit_representation(to_container(representation), bvh)
+    return DataLayout(
+        in_dim=pipeline.dim,
+        out_dim=fitted.dim,
+        joints=tuple(fitted.joint_names),
+        root=fitted.root_joint(fitted.skeleton),
+        skeleton_joints=fitted.skeleton.n_joints,
+        source=f"the skeleton of {bvh}",
+    )
