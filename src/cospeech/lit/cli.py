@@ -88,22 +88,15 @@ class GestureCLI(LightningCLI):
         """
         self._argv = [a for a in args if isinstance(a, str)] if isinstance(args, list) else []
         printing = [a for a in self._argv if a.split("=", 1)[0] == "--print_config"]
-        if not printing:
-            super().parse_arguments(parser, args)
-            return
-        super().parse_arguments(parser, [a for a in args if a not in printing])
-        subcommand = self.config.get("subcommand")
-        config = self.config[subcommand] if subcommand else self.config
-        sizes_from_data(config, quiet=True)
-        flags = [f for f in printing[-1].partition("=")[2].split(",") if f]
-        known = {"skip_default", "skip_unset"}
-        if set(flags) - known:
-            raise UsageError(f"--print_config: flags are {', '.join(sorted(known))}, got {flags}")
-        dump = self._parser(subcommand).dump(
-            config, skip_validation=True, **{flag: True for flag in flags}
-        )
-        sys.stdout.write(dump)
-        raise SystemExit(0)
+        if printing:  # parsed once to find the sizes, then printed by jsonargparse with them
+            rest = [a for a in args if a not in printing]
+            super().parse_arguments(parser, rest)
+            subcommand = self.config.get("subcommand")
+            config = self.config[subcommand] if subcommand else self.config
+            sizes = sizes_from_data(config, quiet=True)
+            args = [*rest, *(f"--model.network.init_args.{k}={v}" for k, v in sizes.items())]
+            args += printing
+        super().parse_arguments(parser, args)
 
     def before_instantiate_classes(self) -> None:
         """Fills the network sizes a recipe leaves null from the data (:func:`sizes_from_data`)."""
@@ -194,20 +187,23 @@ class GestureCLI(LightningCLI):
             print(fit_summary(self.trainer), file=sys.stderr)
 
 
-def sizes_from_data(config: Namespace, quiet: bool = False) -> None:
+def sizes_from_data(config: Namespace, quiet: bool = False) -> dict[str, int]:
     """Sets ``model.network``'s null ``in_dim``/``out_dim`` from the data's layout, in place.
 
     Prints the sizes chosen (unless ``quiet``); a network given whole, or sizes given, are left
     as they are.
+
+    Returns:
+        The sizes set, by name.
     """
     from cospeech.data.layout import data_layout
 
     init_args = config.get("model.network.init_args")
     if not isinstance(init_args, Namespace):
-        return
+        return {}
     missing = [k for k in ("in_dim", "out_dim") if k in init_args and init_args[k] is None]
     if not missing:
-        return
+        return {}
     data = config.get("data")
     data = data.as_dict() if isinstance(data, Namespace) else dict(data or {})
     try:
@@ -221,10 +217,12 @@ def sizes_from_data(config: Namespace, quiet: bool = False) -> None:
             "model.network.init_args.out_dim is null, and the data has no motion to take it "
             "from; give data.root with motion, or a number"
         )
-    for key in missing:
-        init_args[key] = getattr(layout, key)
+    sizes = {key: getattr(layout, key) for key in missing}
+    for key, value in sizes.items():
+        init_args[key] = value
     if not quiet:
         print(f"cospeech: the network's sizes from the data: {layout.describe()}", file=sys.stderr)
+    return sizes
 
 
 def _model_options(argv: Sequence[str]) -> list[str]:
