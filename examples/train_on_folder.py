@@ -1,7 +1,13 @@
-"""Train a recipe on a GENEA 2022-layout folder, from Python (the same as ``cospeech fit``).
+"""Train a recipe on a dataset folder, from Python (the same as ``cospeech fit``).
+
+The folder is the GENEA layout or a plain folder of ``name.wav`` + ``name.bvh`` [+ ``name.tsv``]
+(see "Your own data" in the docs). ``--recipe`` repeats as ``--config`` does: later files are
+overlays. Word vectors are used when given, or when ``<root>/vectors.vec`` exists; without them
+the text columns are zero, as with ``cospeech fit``.
 
 python examples/train_on_folder.py dataset_v1 --word-vectors crawl-300d-2M.vec
 python examples/train_on_folder.py corpus --recipe tiny --steps 200   # a synthetic corpus
+python examples/train_on_folder.py my_capture --recipe tiny --recipe own_skeleton
 """
 
 from __future__ import annotations
@@ -16,15 +22,23 @@ def main(argv: list[str] | None = None) -> Path:
     """Preprocesses (once) and trains; returns the last checkpoint."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("root", help="dataset root: <split>/{wav,tsv,bvh}/ and metadata")
-    parser.add_argument("--recipe", default="genea2022_fsh", help="recipe name or YAML file")
+    parser.add_argument(
+        "--recipe",
+        action="append",
+        help="recipe name or YAML file; repeat for overlays (default: genea2022_fsh)",
+    )
     parser.add_argument("--word-vectors", help="fastText .vec/.bin (default: <root>/vectors.vec)")
     parser.add_argument("--steps", type=int, help="training steps (default: the recipe's)")
     parser.add_argument("--out", default="runs", help="logs and checkpoints")
     args = parser.parse_args(argv)
 
-    vectors = args.word_vectors or str(Path(args.root) / "vectors.vec")
-    cli_args = ["fit", "--config", args.recipe, "--data.root", args.root]
-    cli_args += ["--data.word_vectors", vectors, "--trainer.default_root_dir", args.out]
+    cli_args = ["fit"]
+    for recipe in args.recipe or ["genea2022_fsh"]:
+        cli_args += ["--config", recipe]
+    cli_args += ["--data.root", args.root, "--trainer.default_root_dir", args.out]
+    vectors = args.word_vectors or Path(args.root) / "vectors.vec"
+    if args.word_vectors or Path(vectors).is_file():
+        cli_args += ["--data.word_vectors", str(vectors)]
     if args.steps is not None:
         cli_args += ["--trainer.max_steps", str(args.steps)]
     cli = run_lightning_cli(cli_args)

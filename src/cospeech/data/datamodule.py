@@ -212,6 +212,7 @@ class GestureDataModule(lightning.LightningDataModule):
         self.normalize = normalize
         self.manifest: dict[str, Any] = {}
         self.clips: dict[str, list[CachedClip]] = {}
+        self._preprocessed = False  # preprocess has said what it lacks already
 
     def prepare_data(self) -> None:
         """Preprocesses ``root`` into the cache (once per node; a rerun only checks)."""
@@ -228,6 +229,7 @@ class GestureDataModule(lightning.LightningDataModule):
             workers=self.preprocess_workers,
             progress=trainer is None or trainer.progress_bar_callback is not None,
         )
+        self._preprocessed = True
         if summary.written or summary.failed or summary.problems:
             print(summary)
 
@@ -243,8 +245,9 @@ class GestureDataModule(lightning.LightningDataModule):
             self.cache,
             fps=self.fps,
         )
-        absent = self.manifest.get("absent_word_vectors", 0)
-        warn_no_word_vectors(absent, f"data.cache {self.cache}")
+        if not self._preprocessed:
+            absent = self.manifest.get("absent_word_vectors", 0)
+            warn_no_word_vectors(absent, f"data.cache {self.cache}")
         stats = feature_stats(self.manifest) if self.normalize else None
         for split in {*self.train_splits, *self.val_splits, *self.test_splits}:
             loaded = []

@@ -18,10 +18,12 @@ recipe value they replace is a warning.
 from __future__ import annotations
 
 import argparse
+import shutil
 import signal
 import sys
 import warnings
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 from jsonargparse import Namespace
@@ -118,6 +120,21 @@ class GestureCLI(LightningCLI):
         kwargs = super()._prepare_subcommand_kwargs(subcommand)
         kwargs["weights_only"] = True
         return kwargs
+
+    def _run_subcommand(self, subcommand: str) -> None:
+        """Runs it; a fit that fails before its first step leaves no run folder behind."""
+        folder = _log_folder(self.trainer) if subcommand == "fit" else None
+        fresh = [p for p in (folder, folder.parent if folder else None) if p and not p.exists()]
+        try:
+            super()._run_subcommand(subcommand)
+        except BaseException:
+            # Only what this run made, and only while it holds nothing worth keeping.
+            kept = folder is None or not fresh or self.trainer.global_step > 0
+            if folder is not None and not kept and not any(folder.rglob("*.ckpt")):
+                shutil.rmtree(folder, ignore_errors=True)
+                if len(fresh) == 2 and fresh[1].is_dir() and not any(fresh[1].iterdir()):
+                    fresh[1].rmdir()
+            raise
 
     def _parse_ckpt_path(self) -> None:
         """Checks ``--ckpt_path`` and merges its hyper-parameters, safely (replaces Lightning's).
@@ -304,6 +321,15 @@ def fit_summary(trainer: Any) -> str:
         if value is not None:
             lines.append(f"  {name:<16} {float(value):.6g} (last logged)")
     return "\n".join(lines)
+
+
+def _log_folder(trainer: Any) -> Path | None:
+    """The folder a run's logger will write to (its version fixed now), or None."""
+    logger = trainer.logger
+    if logger is None or trainer.global_rank != 0:
+        return None
+    folder = getattr(logger, "log_dir", None)
+    return Path(folder) if folder else None
 
 
 def run_lightning_cli(args: Sequence[str], **kwargs: Any) -> GestureCLI:

@@ -410,8 +410,14 @@ def evaluate_folders(
     from tqdm import tqdm
 
     check_protocol(protocol, joints)
-    gen = load_folder(generated, joints, progress, desc="read generated", protocol=protocol)
+    for folder in (generated, natural):
+        if not Path(folder).is_dir():
+            raise InputFileError("folder not found", folder)
+    # The natural clips' rate is the one scored at: generated clips at another are resampled.
     nat = load_folder(natural, joints, progress, desc="read natural", protocol=protocol)
+    gen = load_folder(
+        generated, joints, progress, desc="read generated", protocol=protocol, fps=nat[0].fps
+    )
     onsets: dict[str, NDArray[np.float64]] = {}
     if audio is not None:
         audio_dir = Path(audio)

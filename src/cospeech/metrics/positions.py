@@ -12,6 +12,7 @@ any skeleton; ``"genea2022"``, the coordinates of GENEA 2022's official scripts 
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from os import PathLike
@@ -24,6 +25,7 @@ from cospeech.errors import ConfigError, InputFileError
 from cospeech.metrics.genea2022 import FPS, genea2022_positions
 from cospeech.motion import GENEA2022_FULL_BODY, GENEA2022_UPPER_BODY, Motion, read_bvh
 from cospeech.motion.kinematics import joint_positions
+from cospeech.motion.resample import check_fps, resample, same_rate
 
 __all__ = [
     "JOINT_SETS",
@@ -139,16 +141,19 @@ def load_positions(
     path: str | PathLike[str],
     joints: str | Sequence[str] | None = None,
     protocol: str = "default",
+    fps: float | None = None,
 ) -> PositionSequence:
     """Reads a BVH file and returns its global joint positions.
 
     Args:
         path: The BVH file.
         joints: A set name, a list of names, or all (``None``); only with ``"default"``.
-        protocol: ``"default"`` (the file's rate, physically correct bones) or
-            ``"genea2022"`` (GENEA 2022's coordinates: 30 fps, OFFSET + position channels, the
-            58 joints of ``bvh2npy.py`` in file order; save ``positions.reshape(F, -1)`` for a
-            ``.npy`` the official scripts read).
+        protocol: ``"default"`` (physically correct bones) or ``"genea2022"`` (GENEA 2022's
+            coordinates: 30 fps, OFFSET + position channels, the 58 joints of ``bvh2npy.py`` in
+            file order; save ``positions.reshape(F, -1)`` for a ``.npy`` the official scripts
+            read).
+        fps: With ``"default"``, the rate to resample the motion to before its positions are
+            taken (:func:`cospeech.motion.resample`); the file's own rate when ``None``.
 
     Raises:
         BVHError: The file is malformed.
@@ -161,6 +166,8 @@ def load_positions(
     if protocol == "genea2022":
         positions, names = genea2022_positions(motion, path)
         return PositionSequence(path.stem, positions, float(FPS), names)
+    if fps is not None and not same_rate(motion.fps, fps):
+        motion = resample(motion, fps)
     return replace(motion_positions(motion, joints, str(path)), name=path.stem)
 
 
@@ -170,11 +177,15 @@ def load_folder(
     progress: bool = False,
     desc: str = "read",
     protocol: str = "default",
+    fps: float | None = None,
 ) -> list[PositionSequence]:
     """Every ``*.bvh`` of a folder, sorted by name, as positions (see :func:`load_positions`).
 
+    Files at another rate than ``fps`` (by default, than the first file's) are resampled to it,
+    with a warning that says how many; the ``"genea2022"`` protocol brings each to 30 fps itself.
+
     Raises:
-        InputFileError: The folder is missing or has no BVH files, or frame rates differ.
+        InputFileError: The folder is missing or has no BVH files, or the joints differ.
     """
     check_protocol(protocol, joints)
     from tqdm import tqdm
@@ -188,6 +199,20 @@ def load_folder(
     out = [
         load_positions(f, joints, protocol) for f in tqdm(files, desc=desc, disable=not progress)
     ]
+    target = out[0].fps if fps is None else check_fps(fps, "fps")
+    others = [f for s, f in zip(out, files, strict=True) if not same_rate(s.fps, target)]
+    if others and protocol == "default":
+        rates = sorted({round(s.fps, 6) for s in out if not same_rate(s.fps, target)})
+        listed = ", ".join(f"{r:g}" for r in rates)
+        warnings.warn(
+            f"{folder}: {len(others)} of {len(files)} file(s) at {listed} fps (the first: "
+            f"{others[0].name}) resampled to {target:g} fps",
+            stacklevel=2,
+        )
+        out = [
+            load_positions(f, joints, protocol, target) if f in others else s
+            for s, f in zip(out, files, strict=True)
+        ]
     for s, f in zip(out, files, strict=True):
         if s.joints != out[0].joints:
             what = joint_difference(s.joints, out[0].joints)
@@ -196,11 +221,4 @@ def load_folder(
                 f"{what}, against {files[0].name}; expected the same joints in every file{hint}",
                 f,
             )
-    rates = {round(s.fps, 6) for s in out}
-    if len(rates) > 1:
-        raise InputFileError(
-            f"frame rates differ between files ({', '.join(f'{r:g}' for r in sorted(rates))} "
-            "fps); expected one rate",
-            folder,
-        )
     return out

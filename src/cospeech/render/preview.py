@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from os import PathLike
@@ -13,6 +14,7 @@ from numpy.typing import NDArray
 from cospeech.errors import ConfigError
 from cospeech.motion import Motion, read_bvh
 from cospeech.motion.kinematics import joint_positions
+from cospeech.motion.resample import resample, same_rate
 from cospeech.render.stick import StickRenderer
 from cospeech.render.video import tile, write_gif, write_mp4, write_png
 
@@ -91,9 +93,14 @@ def render_motion(
                 for m, t in zip(motions, titles, strict=True)
             ]
     fps = loaded[0].fps
-    if any(abs(m.fps - fps) > 1e-6 for m in loaded):
-        rates = ", ".join(f"{m.fps:g}" for m in loaded)
-        raise ConfigError(f"motions differ in frame rate ({rates} fps); expected one rate")
+    others = [t for m, t in zip(loaded, titles, strict=True) if not same_rate(m.fps, fps)]
+    if others:  # shown side by side, frame for frame: one clock for all
+        warnings.warn(
+            f"{len(others)} motion(s) at another rate than {titles[0]}'s {fps:g} fps (the first: "
+            f"{others[0]}) resampled to {fps:g} fps",
+            stacklevel=2,
+        )
+        loaded = [m if same_rate(m.fps, fps) else resample(m, fps) for m in loaded]
     first = round(start * fps)
     last = min(m.n_frames for m in loaded)
     if duration is not None:
