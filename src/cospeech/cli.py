@@ -135,7 +135,7 @@ def _cmd_preprocess(args: argparse.Namespace) -> int:
         print(f"cospeech preprocess: no clip made it into the cache {args.out}", file=sys.stderr)
         return 1
     print(f"cache: {args.out}")
-    return 1 if args.strict and (summary.failed or summary.problems) else 0
+    return 1 if args.strict and (summary.failed or summary.problems or summary.no_transcript) else 0
 
 
 def _cmd_synthetic(args: argparse.Namespace) -> int:

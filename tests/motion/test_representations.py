@@ -210,3 +210,45 @@ def test_a_subclass_from_outside_is_a_full_part(motion):
         np.testing.assert_allclose(
             r.decode(r.encode(motion)).channels[:, cols], motion.channels[:, cols], atol=1e-9
         )
+
+
+@pytest.mark.parametrize("name", REPRESENTATIONS.names())
+def test_own_skeleton_by_patterns_with_the_root_from_the_hierarchy(name):
+    from tests.own_data import build
+
+    sk, _ = build("zeggs")
+    motion = smooth_random_motion(sk, 20, seed=3, amplitude=30.0)
+    rep = make(
+        name, joints=None, root="auto", exclude=["*End", "*Thumb*", "*index*", "*Middle*"]
+    ).fit(motion)
+    chosen = rep.joint_names
+    assert "Hips" in chosen and "RightHand" in chosen and "RightHandRing1" in chosen
+    # Exclude patterns ignore case ("*index*" drops RightHandIndex1).
+    assert not [n for n in chosen if n.endswith("End") or "Thumb" in n or "Index" in n]
+    root = [c for c in rep.channel_names if "position" in c.lower() or "root" in c.lower()]
+    assert root, rep.channel_names  # "auto" found Hips, the root with position channels
+    values = rep.encode(motion)
+    assert values.shape == (20, rep.dim)
+    decoded = rep.decode(values)
+    assert decoded.skeleton.names == sk.names
+
+
+def test_joint_patterns_and_their_errors():
+    from tests.own_data import build
+
+    sk, _ = build("small")
+    motion = smooth_random_motion(sk, 5, seed=1)
+    rep = ExpMapRepresentation(joints=["hips", "*_elbow", "*_wrist"], root=None).fit(motion)
+    assert rep.joint_names == ["hips", "left_elbow", "right_elbow", "left_wrist", "right_wrist"]
+    with pytest.raises(MotionError, match=r"pattern '\*Finger\*' matches no joint"):
+        ExpMapRepresentation(joints=["*Finger*"]).fit(motion)
+    with pytest.raises(MotionError, match="no joint left to model"):
+        ExpMapRepresentation(joints=None, exclude=["*"], root=None).fit(motion)
+    with pytest.raises(MotionError, match="listed twice"):
+        ExpMapRepresentation(joints=["hips", "hips"]).fit(motion)
+    genea_without_root_positions = motion.__class__(
+        _without_positions(motion.skeleton, "hips"),
+        np.zeros((2, motion.skeleton.n_channels - 3)),
+    )
+    with pytest.raises(MotionError, match="root 'auto'"):
+        ExpMapRepresentation(root="auto").fit(genea_without_root_positions)

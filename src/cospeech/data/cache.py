@@ -70,8 +70,9 @@ class PreprocessSummary:
     Args:
         written: Clips written by this run.
         up_to_date: Clips already cached with the same spec.
-        problems: A line for each problem of the dataset (missing files; clips without a
-            transcript, as one line, when the features read transcripts).
+        problems: A line for each problem of the dataset (missing files, unreadable metadata).
+        no_transcript: One line on the clips without a transcript, when the features read
+            transcripts (None when all have one, or the features read none).
         failed: A line for each clip that could not be processed.
         fps: The model's frame rate, which the cached motion is at.
         resampled: Source frame rate -> clips whose motion was resampled from it to ``fps``.
@@ -85,6 +86,7 @@ class PreprocessSummary:
     fps: float = FPS
     resampled: dict[float, int] = field(default_factory=dict)
     rebuilt: str | None = None
+    no_transcript: str | None = None
 
     @property
     def usable(self) -> int:
@@ -103,6 +105,8 @@ class PreprocessSummary:
         if self.failed:
             lines.append(f"{len(self.failed)} clip(s) failed:")
             lines += [f"  {f}" for f in self.failed]
+        if self.no_transcript:
+            lines.append(self.no_transcript)
         if self.problems:
             lines.append(f"{len(self.problems)} problem(s) in the dataset:")
             lines += [f"  {p}" for p in self.problems]
@@ -412,7 +416,7 @@ def preprocess(
     if _WORKER["pipeline"].reads_transcript:
         untimed = [f"{e.split}/{e.name}" for e in entries if e.tsv is None]
         if untimed:
-            summary.problems.append(
+            summary.no_transcript = (
                 f"{len(untimed)} of {len(entries)} clip(s) have no transcript (the first: "
                 f"{untimed[0]}): their word features are zero and silence comes from the audio"
             )
@@ -566,6 +570,7 @@ def _write_manifest(
             "clips": clips,
             "failed": summary.failed,
             "problems": summary.problems,
+            "no_transcript": summary.no_transcript,
         },
     )
 

@@ -230,7 +230,7 @@ class GestureDataModule(lightning.LightningDataModule):
             progress=trainer is None or trainer.progress_bar_callback is not None,
         )
         self._preprocessed = True
-        if summary.written or summary.failed or summary.problems:
+        if summary.written or summary.failed or summary.problems or summary.no_transcript:
             print(summary)
 
     def setup(self, stage: str | None = None) -> None:

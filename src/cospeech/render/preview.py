@@ -93,11 +93,11 @@ def render_motion(
                 for m, t in zip(motions, titles, strict=True)
             ]
     fps = loaded[0].fps
-    others = [t for m, t in zip(loaded, titles, strict=True) if not same_rate(m.fps, fps)]
+    others = [(t, m.fps) for m, t in zip(loaded, titles, strict=True) if not same_rate(m.fps, fps)]
     if others:  # shown side by side, frame for frame: one clock for all
         warnings.warn(
-            f"{len(others)} motion(s) at another rate than {titles[0]}'s {fps:g} fps (the first: "
-            f"{others[0]}) resampled to {fps:g} fps",
+            f"{len(others)} motion(s) at another rate ({others[0][0]} at {others[0][1]:g} fps) "
+            f"resampled to {fps:g} fps, the rate of the first ({titles[0]})",
             stacklevel=2,
         )
         loaded = [m if same_rate(m.fps, fps) else resample(m, fps) for m in loaded]
