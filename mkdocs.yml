@@ -12,6 +12,7 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Training on GENEA 2022: training.md
+  - Your own data: your-own-data.md
   - GENEA 2023 dyadic data: dyadic.md
   - Recipes: recipes.md
   - The command line: cli.md

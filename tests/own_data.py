@@ -160,22 +160,32 @@ def write_own_corpus(
     transcripts: bool = False,
     seed: int = 0,
 ) -> Path:
-    """A plain-folder corpus (``<split>/name.{wav,bvh}``) on skeleton ``kind`` at ``fps``."""
+    """A plain-folder corpus (``<split>/takeNN.{wav,bvh}``) on skeleton ``kind`` at ``fps``.
+
+    Takes are numbered across the splits in the order trn, val, tst (``take01`` is the first
+    training clip), as a capture session's would be.
+    """
     root = Path(root)
     skeleton, mapping = build(kind)
+    take = 0
     with tempfile.TemporaryDirectory() as tmp:
         genea = write_synthetic_corpus(tmp, clips, seconds, seed=seed, fps=fps)
-        for split_dir in sorted(p for p in genea.iterdir() if p.is_dir()):
-            out = root / split_dir.name
+        for split in ("trn", "val", "tst"):
+            split_dir = genea / split
+            if not split_dir.is_dir():
+                continue
+            out = root / split
             out.mkdir(parents=True, exist_ok=True)
             for wav in sorted((split_dir / "wav").glob("*.wav")):
-                shutil.copy(wav, out / wav.name)
+                take += 1
+                name = f"take{take:02d}"
+                shutil.copy(wav, out / f"{name}.wav")
                 bvh = split_dir / "bvh" / f"{wav.stem}.bvh"
                 if bvh.is_file():
-                    write_bvh(move(read_bvh(bvh), skeleton, mapping), out / bvh.name)
+                    write_bvh(move(read_bvh(bvh), skeleton, mapping), out / f"{name}.bvh")
                 tsv = split_dir / "tsv" / f"{wav.stem}.tsv"
                 if transcripts and tsv.is_file():
-                    shutil.copy(tsv, out / tsv.name)
+                    shutil.copy(tsv, out / f"{name}.tsv")
     return root
 
 

@@ -294,6 +294,10 @@ def _check_speakers(args: argparse.Namespace, n_speakers: int | None) -> None:
 def _speaker_note(args: argparse.Namespace) -> str:
     """Which speaker the output is of, in both conventions."""
     if args.data is not None:
+        from cospeech.data.folder import FolderDataset
+
+        if FolderDataset.is_layout(args.data):
+            return "every clip speaker index 0 (a plain folder has no speaker metadata)"
         return "speakers from the dataset's metadata"
     if args.speaker is None:
         return "no speaker given (speaker features zero)"
