@@ -21,7 +21,7 @@ RATES = (24, 30, 60, 120)
 def smooth_motion(fps: float, seconds: float = SECONDS) -> Motion:
     """Every rotation channel a sum of slow sines around the rest pose (degrees), root swaying."""
     sk = genea_skeleton()
-    t = np.arange(int(round(seconds * fps))) / fps
+    t = np.arange(round(seconds * fps)) / fps
     channels = np.broadcast_to(sk.rest_channels(), (len(t), sk.n_channels)).copy()
     rng = np.random.default_rng(7)
     for j in range(sk.n_joints):
@@ -29,7 +29,7 @@ def smooth_motion(fps: float, seconds: float = SECONDS) -> Motion:
             freq, phase = rng.uniform(0.2, 1.2, 2), rng.uniform(0, 2 * np.pi, 2)
             amp = rng.uniform(5, 25, 2)
             channels[:, c] += sum(
-                a * np.sin(2 * np.pi * f * t + p) for a, f, p in zip(amp, freq, phase)
+                a * np.sin(2 * np.pi * f * t + p) for a, f, p in zip(amp, freq, phase, strict=True)
             )
     root = sk.position_columns(0)
     assert root is not None
