@@ -21,7 +21,11 @@ from cospeech.lit.cli import run_lightning_cli
 def main(argv: list[str] | None = None) -> Path:
     """Preprocesses (once) and trains; returns the last checkpoint."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("root", help="dataset root: <split>/{wav,tsv,bvh}/ and metadata")
+    parser.add_argument(
+        "root",
+        help="dataset root: GENEA's <split>/{wav,tsv,bvh}/ with metadata, or a plain folder "
+        "of name.wav + name.bvh",
+    )
     parser.add_argument(
         "--recipe",
         action="append",

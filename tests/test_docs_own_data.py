@@ -131,3 +131,16 @@ def test_the_refused_frame_rate_says_what_it_says(ran):
     assert done.returncode == 2 and "Traceback" not in done.stderr
     assert done.stderr.strip().splitlines()[-1] in page
     assert set((folder / "runs").iterdir()) == before and not (folder / "lightning_logs").exists()
+
+
+def test_a_genea_recipe_refuses_the_capture_in_one_line(ran):
+    folder = ran[0]
+    command = "cospeech fit --config tiny --data.root my_capture --trainer.default_root_dir runs/no"
+    done = subprocess.run(
+        ["bash", "-c", command], cwd=folder, env=_env(), capture_output=True, text=True
+    )
+    assert done.returncode == 1 and "Traceback" not in done.stderr
+    (line,) = [x for x in done.stderr.splitlines() if x.startswith("cospeech fit: error:")]
+    assert line.startswith("cospeech fit: error: my_capture/trn/take01.bvh: ")
+    assert "no joint 'b_l_foot'" in line and "--config own_skeleton" in line
+    assert not (folder / "runs" / "no").exists()  # a fit that failed leaves no run folder

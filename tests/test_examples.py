@@ -7,6 +7,7 @@ import pytest
 
 from cospeech.generate import Generator
 from cospeech.motion import read_bvh
+from tests.own_data import write_own_corpus
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 
@@ -30,8 +31,12 @@ def test_generate_folder(examples, cache, corpus, tmp_path):
     assert abs(read_bvh(written).n_frames - 600) <= 1
 
 
-def test_train_on_folder(examples, corpus, tmp_path):
+def test_train_on_folder_of_a_19_joint_capture_at_24_fps(examples, tmp_path):
+    """A plain folder, no word vectors, the own_skeleton overlay (docs/your-own-data.md)."""
+    capture = write_own_corpus(tmp_path / "capture", "small", fps=24, clips={"trn": 2}, seconds=4)
     train = examples("train_on_folder")
-    argv = [str(corpus), "--recipe", "tiny", "--steps", "3", "--out", str(tmp_path)]
-    checkpoint = train.main(argv)
-    assert checkpoint.is_file() and Generator.from_checkpoint(checkpoint).model is not None
+    argv = [str(capture), "--recipe", "tiny", "--recipe", "own_skeleton", "--steps", "3"]
+    checkpoint = train.main([*argv, "--out", str(tmp_path / "runs")])
+    motion = Generator.from_checkpoint(checkpoint).generate(capture / "trn" / "take01.wav")
+    assert motion.skeleton.names == read_bvh(capture / "trn" / "take01.bvh").skeleton.names
+    assert len(motion.skeleton.names) == 19 and abs(motion.n_frames - 120) <= 1  # 4 s at 30 fps

@@ -19,7 +19,8 @@ from cospeech.metrics import (
     load_folder,
     train_fgd_model,
 )
-from cospeech.motion import Skeleton
+from cospeech.motion import Skeleton, read_bvh
+from cospeech.motion.resample import resample
 from cospeech.motion.synthetic import smooth_random_motion
 
 
@@ -148,3 +149,13 @@ def test_cca_rows_print_enough_digits() -> None:
     )
     table = report.table()
     assert "0.9999576671" in table and "apd           1" in table
+
+
+def test_a_folder_at_mixed_rates_is_resampled_with_a_warning(tmp_path: Path) -> None:
+    nat = _folder(tmp_path, "nat", {"a": 90, "b": 90})
+    gen = _folder(tmp_path, "gen", {"a": 90, "b": 90})  # the natural clips themselves
+    resample(read_bvh(gen / "b.bvh"), 60).to_bvh(gen / "b.bvh")  # b written at 60 fps
+    with pytest.warns(UserWarning, match=r"gen: 1 of 2 file\(s\) at 60 fps \(the first: b.bvh\)"):
+        report = evaluate_folders(gen, nat)
+    # 60 fps back to 30 is every other frame: the clips equal the natural ones again.
+    assert report.metrics["joint mae (units)"]["generated"].format() == "0 ± 0"

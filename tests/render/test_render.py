@@ -8,6 +8,7 @@ from PIL import Image
 from cospeech.cli import main
 from cospeech.errors import ConfigError
 from cospeech.motion import genea_skeleton, read_bvh, smooth_random_motion
+from cospeech.motion.resample import resample
 from cospeech.render import VIEWS, render_motion
 
 
@@ -92,3 +93,14 @@ def test_a_failing_render_leaves_an_existing_file_alone(clip, tmp_path, monkeypa
         render_motion(out, [motion], duration=1)
     assert out.read_bytes() == b"the earlier render"
     assert [p.name for p in tmp_path.iterdir()] == ["preview.mp4"]
+
+
+def test_motions_at_two_rates_share_the_first_ones_clock(tmp_path):
+    motion = smooth_random_motion(genea_skeleton(), 60, 30.0, seed=2)
+    fast = resample(motion, 60)
+    with pytest.warns(UserWarning, match=r"1 motion\(s\) at another rate \(fast at 60 fps\)"):
+        render_motion(tmp_path / "mixed.png", [motion, fast], titles=["slow", "fast"], panel=100)
+    render_motion(tmp_path / "same.png", [motion, motion], titles=["slow", "fast"], panel=100)
+    # 60 fps to 30 is every other frame: the same picture as the motion twice.
+    mixed, same = (np.asarray(Image.open(tmp_path / f"{n}.png")) for n in ("mixed", "same"))
+    assert (mixed == same).all()
