@@ -125,9 +125,9 @@ def data_layout(
             skeleton_joints=len(skeleton.get("names", [])),
             source=f"the cache {cache}",
         )
-    pipeline = FeaturePipeline.from_config(to_container(features))
     if root is None:
         raise ConfigError("data: give 'root' (a dataset) or 'cache' to take the sizes from")
+    pipeline = FeaturePipeline.from_config(to_container(features))
     bvh = first_motion(root)
     if bvh is None:
         return DataLayout(in_dim=pipeline.dim, out_dim=None, source=str(root))
