@@ -52,12 +52,15 @@ def ran(tmp_path_factory):
         timeout=1200,
     )
     assert done.returncode == 0, f"{done.stdout[-3000:]}\n{done.stderr[-5000:]}"
-    return folder, done
+    return folder, done, env
+
+
+def last_ckpt(folder: Path, run: str) -> Path:
+    return folder / "runs" / run / "lightning_logs" / "version_0" / "checkpoints" / "last.ckpt"
 
 
 def checkpoint(folder: Path, run: str) -> dict:
-    path = folder / "runs" / run / "lightning_logs" / "version_0" / "checkpoints" / "last.ckpt"
-    return torch.load(path, weights_only=True)
+    return torch.load(last_ckpt(folder, run), weights_only=True)
 
 
 def generated_frames(folder: Path, run: str) -> int:
@@ -108,7 +111,7 @@ def test_a_changed_extractor_list_and_an_imported_module(ran):
 
 def test_without_its_module_the_checkpoint_is_refused_with_the_way(ran):
     folder = ran[0]
-    path = folder / "runs" / "audio" / "lightning_logs" / "version_0" / "checkpoints" / "last.ckpt"
+    path = last_ckpt(folder, "audio")
     command = [str(Path(sys.executable).parent / "cospeech"), "generate", "--checkpoint"]
     done = subprocess.run(
         [*command, str(path), "--data", "corpus", "--split", "tst", "-o", "refused"],
@@ -120,4 +123,45 @@ def test_without_its_module_the_checkpoint_is_refused_with_the_way(ran):
     assert done.returncode == 1 and "Traceback" not in done.stderr
     assert "attention 'wide_location' is not registered" in done.stderr
     assert "'cospeech.parts' entry point" in done.stderr and "--import MODULE" in done.stderr
+    assert not (folder / "refused").exists()
+
+
+def _cospeech(ran, *args: str) -> subprocess.CompletedProcess[str]:
+    """A command as the page's shell runs it (the example package importable)."""
+    folder, _, env = ran
+    command = [str(Path(sys.executable).parent / "cospeech"), *args]
+    return subprocess.run(command, cwd=folder, env=env, capture_output=True, text=True, timeout=300)
+
+
+def test_a_family_of_ones_own_trains_and_generates_with_its_option(ran):
+    folder, done, _ = ran
+    assert "gru" in done.stdout  # cospeech list network
+    assert "gru family:" in done.stdout and "--amplitude AMPLITUDE" in done.stdout  # --help
+    saved = checkpoint(folder, "gru")
+    network = saved["hyper_parameters"]["network"]
+    assert network["class_path"] == "gru" and network["init_args"]["hidden"] == 32
+    assert abs(generated_frames(folder, "gru") - 180) <= 1
+    # The option reaches the family: amplitude 0 is the clip's mean pose, held.
+    ckpt = str(last_ckpt(folder, "gru"))
+    wav = str(folder / "corpus" / "tst" / "wav" / "tst_synthetic_000.wav")
+    for amplitude in ("0", "1"):
+        out = str(folder / f"amplitude{amplitude}.bvh")
+        done = _cospeech(ran, "generate", "--checkpoint", ckpt, "--wav", wav,
+                         "--speaker", "0", "--amplitude", amplitude, "-o", out)  # fmt: skip
+        assert done.returncode == 0, done.stderr
+    still, moving = (read_bvh(folder / f"amplitude{a}.bvh").channels for a in ("0", "1"))
+    assert still.std(axis=0).max() < 1e-3 < moving.std(axis=0).max()
+
+
+def test_the_packages_own_tests_run_the_contract_kit(ran):
+    assert "3 passed" in ran[1].stdout  # python -m pytest -q examples/my_parts/tests
+
+
+def test_another_familys_option_is_refused_by_its_flag(ran):
+    folder = ran[0]
+    causal = str(last_ckpt(folder, "causal"))
+    done = _cospeech(ran, "generate", "--checkpoint", causal, "--data", "corpus",
+                     "--amplitude", "0.5", "-o", "refused")  # fmt: skip
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert "--amplitude: generation option 'amplitude': the tacotron2 family" in done.stderr
     assert not (folder / "refused").exists()

@@ -126,3 +126,15 @@ def test_the_avatar_pages_onnx_snippet_runs(exported, corpus):
     namespace = {}
     exec(code, namespace)
     assert namespace["motion"].n_frames == 599
+
+
+def test_a_broken_export_is_caught_as_pytorchs_is(exported, corpus, monkeypatch):
+    """The one codec: ONNX Runtime's output gets the same finiteness check as PyTorch's."""
+    from cospeech.errors import GenerationError
+
+    _, out, _ = exported
+    runtime = OnnxGenerator(out, prenet_dropout=False)
+    item = dataset_inputs(corpus, "val")[0][0]
+    monkeypatch.setattr(runtime, "network", lambda f: np.full((len(f), 78), np.nan, np.float32))
+    with pytest.raises(GenerationError, match="the model's output is not finite"):
+        runtime.generate(item.wav, item.tsv, item.speaker)

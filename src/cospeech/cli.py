@@ -13,7 +13,7 @@ import time
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn, TextIO
+from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
 from cospeech import __version__
 from cospeech.errors import (
@@ -236,7 +236,6 @@ def _cmd_generate(args: argparse.Namespace) -> int:
         output_folder(out, "-o/--out")
     else:
         output_file(out, "-o/--out")
-    options = {name: getattr(args, name) for name in _FLOW_OPTIONS}
     try:
         generator = Generator.from_checkpoint(
             args.checkpoint,
@@ -247,13 +246,11 @@ def _cmd_generate(args: argparse.Namespace) -> int:
             seed=args.seed,
             **({"smoothing": None} if args.no_smoothing else {}),  # else the checkpoint's
             quantize=args.quantize,
-            options={k: v for k, v in options.items() if v is not None},
+            options=family_options(args),
             output_fps=args.fps,
         )
     except GenerationOptionError as exc:
-        flag = "--no-dropout" if exc.option == "prenet_dropout" else _flag(exc.option)
-        message = str(exc).removeprefix(f"{exc.option}: ")  # the flag names it already
-        raise UsageError(f"{flag}: {message}") from exc
+        raise _option_usage(exc) from exc
     _check_speakers(args, generator.n_speakers)
     who = _speaker_note(args)
     if folder:
@@ -268,12 +265,65 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
-# The flow family's generation options, as `cospeech generate` flags.
-_FLOW_OPTIONS = ("steps", "solver", "guidance", "window", "overlap")
+# Where a family's generation option lands on the namespace: apart from the command's own.
+_FAMILY_DEST = "family_option_"
+
+
+def add_family_options(parser: argparse.ArgumentParser) -> None:
+    """Every registered family's generation options as flags, a group per family.
+
+    A plugin's family offers its options the same way. An option of one name in several
+    families is one flag (the first family's group, in alias order); a flag the command has
+    already is the command's.
+    """
+    from cospeech.models import NETWORKS
+
+    taken = set(parser._option_string_actions)
+    for alias in NETWORKS.names():
+        family = NETWORKS.get(alias)
+        try:
+            declared = family.declared_generation_options()
+            defaults = family.generation_options()
+        except TypeError as exc:  # a plugin's declaration that its generate() does not match
+            warnings.warn(
+                f"network {alias!r}: its generation options are not offered: {exc}", stacklevel=2
+            )
+            continue
+        fresh = [o for o in declared if o.command_line and o.flag not in taken]
+        if not fresh:
+            continue
+        group = parser.add_argument_group(
+            f"{alias} family", "generation options of its checkpoints (default: the network's)"
+        )
+        for option in fresh:
+            group.add_argument(
+                option.flag,
+                dest=_FAMILY_DEST + option.name,
+                metavar=option.name.upper(),
+                type=option.parse,
+                help=option.help or f"(default: {defaults[option.name]!r})",
+            )
+            taken.add(option.flag)
+
+
+def family_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The family generation options given on the command line, by name."""
+    return {
+        key.removeprefix(_FAMILY_DEST): value
+        for key, value in vars(args).items()
+        if key.startswith(_FAMILY_DEST) and value is not None
+    }
 
 
 def _flag(option: str) -> str:
-    return "--" + option.replace("_", "-")
+    return "--" + option.replace("_", "-")  # as GenerationOption.flag
+
+
+def _option_usage(exc: GenerationOptionError) -> UsageError:
+    """A generation option the checkpoint's family refuses, named by its flag."""
+    flag = "--no-dropout" if exc.option == "prenet_dropout" else _flag(exc.option)
+    message = str(exc).removeprefix(f"{exc.option}: ")  # the flag names it already
+    return UsageError(f"{flag}: {message}")
 
 
 def _check_speakers(args: argparse.Namespace, n_speakers: int | None) -> None:
@@ -323,7 +373,12 @@ def _cmd_stream(args: argparse.Namespace) -> int:
     except ConfigError as exc:
         raise UsageError(f"--{exc}") from exc
     out = None if args.out in (None, "-") else output_file(args.out, "-o/--out")
-    generator = Generator.from_checkpoint(args.checkpoint, device=device)
+    try:
+        generator = Generator.from_checkpoint(
+            args.checkpoint, device=device, options=family_options(args)
+        )
+    except GenerationOptionError as exc:
+        raise _option_usage(exc) from exc
     _check_speakers(args, generator.n_speakers)
     rate = generator.sample_rate
     if args.wav is None and args.rate is not None and args.rate != rate:
@@ -684,21 +739,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--no-dropout", action="store_true", help="turn the prenets' inference dropout off"
     )
-    flow = p.add_argument_group("flow family", "sampling options (default: the network's)")
-    flow.add_argument("--steps", type=count(1, 10**5), help="ODE solver steps (10)")
-    flow.add_argument("--solver", help="ODE solver: euler (default), midpoint, or your own")
-    flow.add_argument(
-        "--guidance",
-        type=real(0, 1e3),
-        help="classifier-free guidance scale: 1 the speech-conditioned prediction alone, 0 none "
-        "of the speech, above 1 stronger",
-    )
-    flow.add_argument(
-        "--window", type=count(2, 10**7), help="frames per window (default: one pass)"
-    )
-    flow.add_argument(
-        "--overlap", type=count(1, 10**5), help="frames a window continues (seed_frames)"
-    )
     p.add_argument(
         "--no-smoothing",
         action="store_true",
@@ -716,6 +756,7 @@ def build_parser() -> argparse.ArgumentParser:
         "as its checkpoint states; 30 in every packaged recipe)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_family_options(p)
     p.set_defaults(func=_cmd_generate)
     p = sub.add_parser(
         "export",
@@ -770,6 +811,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--device", default="cpu", help="torch device (default: %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no messages but errors")
     # What _check_speakers and _speaker_note read of generate's options.
+    add_family_options(p)
     p.set_defaults(
         func=_cmd_stream, data=None, interlocutor_speaker=None, interlocutor_speaker_id=None
     )

@@ -15,11 +15,7 @@ only.
 
 from __future__ import annotations
 
-import dataclasses
-import warnings
 from collections.abc import Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
-from os import PathLike
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -27,26 +23,20 @@ import numpy as np
 import torch
 from numpy.typing import NDArray
 
-from cospeech.bundle import (
-    BUNDLE_KEY,
-    MALFORMED,
-    bundle_pipeline,
-    bundle_representation,
-    finite_vector,
-    malformed,
-)
-from cospeech.checkpoint import load_checkpoint
 from cospeech.data.batch import collate_clips
-from cospeech.data.clip import FPS, SAMPLE_RATE, Clip, check_model_rate
-from cospeech.data.genea2023 import DyadicEntry, open_dataset
-from cospeech.errors import CheckpointError, ConfigError, CospeechError, GenerationError
+from cospeech.data.clip import FPS, SAMPLE_RATE, Clip
+from cospeech.errors import ConfigError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
-from cospeech.models import GestureNetwork, build_network
+from cospeech.inference import (
+    GenerationInput,
+    InferenceCheckpoint,
+    MotionCodec,
+    dataset_inputs,
+    decode_output,
+)
+from cospeech.inference.inputs import Path_
+from cospeech.models import GestureNetwork
 from cospeech.motion import Motion, MotionRepresentation
-from cospeech.motion.postprocess import savgol_smooth
-from cospeech.motion.resample import check_fps, resample, same_rate
-from cospeech.plugins import load_entry_points
-from cospeech.registry import registered_only
 
 if TYPE_CHECKING:
     from cospeech.stream import MotionStream
@@ -56,59 +46,8 @@ __all__ = [
     "Generator",
     "dataset_inputs",
     "decode_output",
-    "load_checkpoint",
     "torch_device",
 ]
-
-Path_ = str | PathLike[str]
-
-
-@dataclass(frozen=True)
-class GenerationInput:
-    """One clip to generate for: its audio, optional transcript and speaker, and a name.
-
-    Args:
-        wav: The speech (a file or a loaded clip).
-        tsv: Its transcript.
-        speaker: Zero-based speaker index.
-        name: Output name (default: the file stem).
-        interlocutor: In a dyadic recording, the other party's input (its ``bvh`` is read), for
-            models with interlocutor features.
-        bvh: The party's motion: read for an interlocutor only.
-    """
-
-    wav: Path_ | Clip
-    tsv: Path_ | None = None
-    speaker: int | None = None
-    name: str | None = None
-    interlocutor: GenerationInput | None = None
-    bvh: Path_ | None = None
-
-    @property
-    def label(self) -> str:
-        """The clip's name (the file stem by default)."""
-        if self.name is not None:
-            return self.name
-        return self.wav.name if isinstance(self.wav, Clip) else Path(self.wav).stem
-
-
-def dataset_inputs(root: Path_, split: str) -> tuple[list[GenerationInput], list[str]]:
-    """The clips of a GENEA 2022- or 2023-layout split as inputs (speakers from its metadata).
-
-    In the 2023 layout each input carries its interlocutor's (with its motion).
-
-    Returns:
-        The inputs, and the problems the dataset reader found (missing files and such).
-    """
-    entries, problems = open_dataset(root).entries(split)
-    items = []
-    for e in entries:
-        interlocutor = None
-        if isinstance(e, DyadicEntry):
-            other = e.interlocutor
-            interlocutor = GenerationInput(other.wav, other.tsv, other.speaker, bvh=other.bvh)
-        items.append(GenerationInput(e.wav, e.tsv, e.speaker, e.name, interlocutor))
-    return items, problems
 
 
 def torch_device(device: str | torch.device) -> torch.device:
@@ -134,19 +73,6 @@ def torch_device(device: str | torch.device) -> torch.device:
     elif parsed.type not in ("cpu", "cuda", "mps"):
         raise ConfigError(f"device {device!r}: expected cpu, cuda, cuda:N or mps")
     return parsed
-
-
-def decode_output(
-    values: NDArray[np.floating],
-    representation: MotionRepresentation,
-    smoothing: tuple[int, int] | None = (9, 3),
-    fps: float = 30.0,
-) -> Motion:
-    """Motion values ``(frames, C)`` (the representation's units) -> smoothed, decoded motion."""
-    data = np.asarray(values, dtype=np.float64)
-    if smoothing is not None:
-        data = savgol_smooth(data, *smoothing)
-    return representation.decode(data, 1.0 / fps)
 
 
 class Generator:
@@ -197,35 +123,70 @@ class Generator:
         fps: float = FPS,
         output_fps: float | None = None,
     ) -> None:
-        self.sample_rate = sample_rate
-        self.fps = fps
-        self.output_fps = None if output_fps is None else check_fps(output_fps, "output fps")
+        codec = MotionCodec(
+            pipeline, stats, representation, motion_mean, motion_std, smoothing, sample_rate, fps,
+            output_fps,
+        )  # fmt: skip
+        self._setup(model, codec, prenet_dropout, seed, device, batch_size, quantize, options)
+
+    def _setup(
+        self,
+        model: GestureNetwork,
+        codec: MotionCodec,
+        prenet_dropout: bool | None = None,
+        seed: int | None = 0,
+        device: str | torch.device = "cpu",
+        batch_size: int = 16,
+        quantize: str | None = None,
+        options: Mapping[str, Any] | None = None,
+        source: str = "checkpoint",
+    ) -> None:
+        self.codec = codec
         self.device = torch_device(device)
         if quantize is not None:
             if self.device.type != "cpu":
                 raise ValueError(f"quantize={quantize!r} runs on the CPU only, not {device}")
             model = model.quantized(quantize)
         self.model = model.eval().to(self.device)
-        self.pipeline = pipeline
-        self.stats = stats
-        self.representation = representation
-        self.motion_mean = None if motion_mean is None else np.asarray(motion_mean, np.float64)
-        self.motion_std = None if motion_std is None else np.asarray(motion_std, np.float64)
-        self.smoothing = smoothing
         given = dict(options or {})
         if prenet_dropout is not None:
             given["prenet_dropout"] = prenet_dropout
         self.options = model.check_generation_options(given)
         self.seed = seed
         self.batch_size = batch_size
-        # What the network builds per batch size, built once (Tacotron2: its fused cells, whose
-        # copy of the weights takes 45-60 ms at the preset's size, a third of a 1-s clip).
+        # What the network builds per batch size, built once (Tacotron2: its fused cells).
         self._caches: dict[int, Any] = {}
-        channels = model.out_dim
-        if representation.dim != channels:
-            raise CheckpointError(
-                f"the representation has {representation.dim} channels, the model {channels}"
-            )
+        codec.check_network(model.in_dim, model.out_dim, source)
+
+    @classmethod
+    def from_inference(
+        cls,
+        checkpoint: InferenceCheckpoint,
+        word_vectors: Path_ | None = None,
+        smoothing: tuple[int, int] | str | None = "model",
+        output_fps: float | None = None,
+        **options: Any,
+    ) -> Generator:
+        """A generator of a checkpoint already read.
+
+        Args:
+            checkpoint: The checkpoint (:meth:`InferenceCheckpoint.read
+                <cospeech.inference.InferenceCheckpoint.read>`).
+            word_vectors: A ``.vec``/``.bin`` file for the transcript features, when the
+                checkpoint only refers to one (large vocabularies are not embedded).
+            smoothing: ``"model"`` for the checkpoint's (the recipe's ``model.smoothing``), a
+                ``(window, order)``, or None.
+            output_fps: The frame rate of the motion returned (None: the model's).
+            **options: ``prenet_dropout``, ``seed``, ``device``, ``batch_size``, ``quantize``,
+                ``options`` (the family's generation options), as :class:`Generator` takes.
+        """
+        if "device" in options:  # before anything is built, so that a typo is said first
+            options["device"] = torch_device(options["device"])
+        model = checkpoint.build_network()
+        codec = checkpoint.codec(word_vectors, smoothing, output_fps)
+        generator = cls.__new__(cls)
+        generator._setup(model, codec, source=checkpoint.source, **options)
+        return generator
 
     @classmethod
     def from_checkpoint(
@@ -237,8 +198,8 @@ class Generator:
             path: The ``.ckpt`` file.
             word_vectors: A ``.vec``/``.bin`` file for the transcript features, when the
                 checkpoint only refers to one (large vocabularies are not embedded).
-            **options: Other :class:`Generator` arguments (``device``, ``smoothing``, ...);
-                ``smoothing`` defaults to the checkpoint's (the recipe's ``model.smoothing``).
+            **options: Other arguments of :meth:`from_inference` (``device``, ``smoothing``,
+                ``output_fps``, ...); ``smoothing`` defaults to the checkpoint's.
 
         Raises:
             CheckpointError: If the checkpoint is unreadable, lacks the bundle (not trained
@@ -246,141 +207,72 @@ class Generator:
                 part of your own: import the module that registers it first, or install it
                 as a ``cospeech.parts`` entry point; see :mod:`cospeech.plugins`).
         """
-        source = str(path)
         if "device" in options:  # before the load, so that a typo is not blamed on the file
             options["device"] = torch_device(options["device"])
-        load_entry_points()  # installed packages' parts, which the checkpoint may name
-        checkpoint = load_checkpoint(path)
-        try:
-            return cls._from_contents(checkpoint, source, word_vectors, options)
-        except CospeechError:
-            raise
-        except MALFORMED as exc:  # the last net: any field of a kind nothing above expects
-            raise malformed(source, exc) from exc
+        return cls.from_inference(InferenceCheckpoint.read(path), word_vectors, **options)
 
-    @classmethod
-    def _from_contents(
-        cls,
-        checkpoint: dict[str, Any],
-        source: str,
-        word_vectors: Path_ | None,
-        options: dict[str, Any],
-    ) -> Generator:
-        bundle = checkpoint.get(BUNDLE_KEY)
-        if not isinstance(bundle, dict):
-            raise CheckpointError(
-                "the checkpoint has no cospeech bundle (features, statistics, representation); "
-                "it was not trained with a GestureDataModule",
-                source,
-            )
-        hparams = checkpoint.get("hyper_parameters") or {}
-        state = checkpoint["state_dict"]
-        if not isinstance(hparams, dict) or not isinstance(hparams.get("network") or {}, dict):
-            raise CheckpointError("hyper_parameters.network: expected a mapping", source)
-        if not isinstance(state, dict) or not all(isinstance(k, str) for k in state):
-            raise CheckpointError("state_dict: expected a mapping of parameter names", source)
-        network = {k.removeprefix("model."): v for k, v in state.items() if k.startswith("model.")}
-        try:
-            with registered_only():
-                model = build_network(hparams.get("network"), "hyper_parameters.network")
-            model.load_state_dict(network)
-        except (CospeechError, *MALFORMED) as exc:
-            raise CheckpointError(f"cannot rebuild the network: {exc}", source) from exc
-        pipeline, stats = bundle_pipeline(bundle, word_vectors, source)
-        representation = bundle_representation(bundle, source)
-        mean = std = None
-        if hparams.get("normalize_motion"):
-            channels = model.out_dim
-            mean = finite_vector(
-                state.get("motion_mean"), channels, "state_dict.motion_mean", source
-            )
-            std = finite_vector(
-                state.get("motion_std"), channels, "state_dict.motion_std", source, positive=True
-            )
-        rate = bundle.get("sample_rate", SAMPLE_RATE)
-        if not isinstance(rate, int) or isinstance(rate, bool) or not 8000 <= rate <= 192_000:
-            raise CheckpointError(
-                f"sample_rate: expected an audio rate in Hz, got {rate!r}", source
-            )
-        options.setdefault("sample_rate", rate)
-        try:
-            options.setdefault("fps", check_model_rate(bundle.get("fps", FPS), rate, "fps"))
-        except CospeechError as exc:
-            raise CheckpointError(str(exc), source) from exc
-        if "smoothing" not in options and "smoothing" in hparams:
-            options["smoothing"] = _smoothing(hparams["smoothing"], source)
-        return cls(model, pipeline, stats, representation, mean, std, **options)
+    # -- the codec's, for the code that reads them from a generator -------------------------------
+    @property
+    def pipeline(self) -> FeaturePipeline:
+        """The feature pipeline the model was trained with."""
+        return self.codec.pipeline
 
-    # ----------------------------------------------------------------------------------------
-    def clip(self, item: GenerationInput) -> Clip:
-        """The clip of an input, loaded at the pipeline's sample rate.
+    @property
+    def stats(self) -> FeatureStats:
+        """The training set's feature statistics."""
+        return self.codec.stats
 
-        An input's speaker, when it names one, replaces the speaker of a clip given loaded.
-        """
-        clip = self._party(item, motion=False)
-        if item.interlocutor is not None:
-            clip = dataclasses.replace(clip, interlocutor=self._party(item.interlocutor, True))
-        return clip
+    @property
+    def representation(self) -> MotionRepresentation:
+        """The fitted motion representation (its skeleton is the output's)."""
+        return self.codec.representation
 
-    def _party(self, item: GenerationInput, motion: bool) -> Clip:
-        """One party's clip: given loaded (its speaker replaced when named) or read."""
-        if isinstance(item.wav, Clip):
-            clip = item.wav
-            if item.speaker is not None:
-                clip = dataclasses.replace(clip, speaker=item.speaker)
-            if not same_rate(clip.fps, self.fps):  # the model's rate, its motion resampled
-                moved = None if clip.motion is None else resample(clip.motion, self.fps)
-                clip = dataclasses.replace(clip, fps=self.fps, motion=moved)
-            return clip
-        bvh = item.bvh if motion else None
-        return Clip.from_files(item.wav, item.tsv, item.speaker, bvh, self.sample_rate, self.fps)
+    @property
+    def motion_mean(self) -> NDArray[np.float64] | None:
+        """``(C,)`` mean the outputs are scaled back with, or None."""
+        return self.codec.motion_mean
+
+    @property
+    def motion_std(self) -> NDArray[np.float64] | None:
+        """``(C,)`` standard deviation the outputs are scaled back with, or None."""
+        return self.codec.motion_std
+
+    @property
+    def smoothing(self) -> tuple[int, int] | None:
+        """Savitzky-Golay ``(window, order)`` of the output, or None."""
+        return self.codec.smoothing
+
+    @property
+    def sample_rate(self) -> int:
+        """Audio rate the features are computed at."""
+        return self.codec.sample_rate
+
+    @property
+    def fps(self) -> float:
+        """The model's frame rate."""
+        return self.codec.fps
+
+    @property
+    def output_fps(self) -> float | None:
+        """The rate of the motion returned, or None for the model's."""
+        return self.codec.output_fps
 
     @property
     def n_speakers(self) -> int | None:
         """Speakers the checkpoint knows (indices ``0 .. n - 1``), None without speaker input."""
-        from cospeech.features.speaker import SpeakerExtractor
+        return self.codec.n_speakers
 
-        for e in self.pipeline.extractors:
-            if isinstance(e, SpeakerExtractor):
-                return e.n_speakers
-        return None
+    def clip(self, item: GenerationInput) -> Clip:
+        """The clip of an input (:meth:`MotionCodec.clip <cospeech.inference.MotionCodec.clip>`)."""
+        return self.codec.clip(item)
 
     def features(self, clip: Clip) -> NDArray[np.float32]:
         """``(frames, D)`` normalised input features of a clip."""
-        if clip.speaker is None:
-            warnings.warn(
-                f"clip {clip.name!r}: no speaker given; the speaker features are zero",
-                stacklevel=2,
-            )
-        return self.stats.normalize(self.pipeline.extract(clip).values)
+        return self.codec.features(clip)
 
     def to_motion(self, values: NDArray[np.floating], name: str = "clip") -> Motion:
-        """Network output ``(frames, C)`` -> smoothed, decoded motion at the output rate.
-
-        Raises:
-            GenerationError: The output is not finite (broken weights or statistics).
-        """
-        data = self.unnormalized(values, name)
-        motion = decode_output(data, self.representation, self.smoothing, self.fps)
-        return motion if self.output_fps is None else resample(motion, self.output_fps)
-
-    def unnormalized(self, values: NDArray[np.floating], name: str = "clip") -> NDArray[np.float64]:
-        """Network output ``(frames, C)`` in the representation's units, checked.
-
-        The motion statistics are undone for models trained on normalised motion.
-
-        Raises:
-            GenerationError: The output is not finite (broken weights or statistics).
-        """
-        data = np.asarray(values, dtype=np.float64)
-        if not np.isfinite(data).all():
-            raise GenerationError(
-                f"clip {name!r}: the model's output is not finite; the checkpoint's weights or "
-                "feature statistics are broken (or the input features are out of range)"
-            )
-        if self.motion_std is not None and self.motion_mean is not None:
-            data = data * self.motion_std + self.motion_mean
-        return data
+        """Network output ``(frames, C)`` -> smoothed, decoded motion at the output rate."""
+        return self.codec.to_motion(values, name)
 
     def generate(
         self, wav: Path_ | Clip, tsv: Path_ | None = None, speaker: int | None = None
@@ -428,14 +320,15 @@ class Generator:
         for start in range(0, len(order), self.batch_size):
             chunk = [clips[i] for i in order[start : start + self.batch_size]]
             batch = collate_clips([(c.name, self.features(c), None) for _, c in chunk])
-            out = self.model.generate(
-                batch.features.to(self.device),
-                batch.lengths.to(self.device),
-                seed=self.seed,
-                keep_alignments=False,
-                cache=self.cache(len(chunk)),
-                **self.options,
-            )
+            with torch.no_grad():  # a family need not do it itself (a plugin's too)
+                out = self.model.generate(
+                    batch.features.to(self.device),
+                    batch.lengths.to(self.device),
+                    seed=self.seed,
+                    keep_alignments=False,
+                    cache=self.cache(len(chunk)),
+                    **self.options,
+                )
             values = out.postnet.float().cpu().numpy()
             for k, (item, _) in enumerate(chunk):
                 n = int(batch.lengths[k])
@@ -452,7 +345,8 @@ class Generator:
         """
         from cospeech.stream import MotionStream
 
-        return MotionStream(self, speaker, name)
+        network = self.model.stream(**self.options)
+        return MotionStream(self.codec, network, speaker, name, self.device)
 
     def stream(
         self, chunks: Iterable[NDArray[np.floating]], speaker: int | None = None
@@ -493,18 +387,3 @@ class Generator:
             motion.to_bvh(path)
             written.append(path)
         return written
-
-
-def _smoothing(value: Any, source: str) -> tuple[int, int] | None:
-    """A checkpoint's ``smoothing`` hyper-parameter, checked."""
-    if value is None:
-        return None
-    if (
-        isinstance(value, list | tuple)
-        and len(value) == 2
-        and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
-    ):
-        return int(value[0]), int(value[1])
-    raise CheckpointError(
-        f"hyper_parameters.smoothing: expected [window, order] or None, got {value!r}", source
-    )

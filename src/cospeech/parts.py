@@ -61,6 +61,16 @@ class Part:
         """Replaces the recorded value of ``name`` (e.g. by the sub-part built from it)."""
         self._part_arguments[name] = value
 
+    @classmethod
+    def example_args(cls) -> dict[str, Any]:
+        """Arguments that build a small example of this part, for the contract checks.
+
+        :mod:`cospeech.testing` builds each part it checks with them (plus the sizes its kind
+        gives, such as an attention's ``query_dim``); the default is none (the defaults'
+        part). A part whose defaults are large, or that needs an argument, says so here.
+        """
+        return {}
+
 
 def part_spec(part: Part, skip: Iterable[str] = ()) -> dict[str, Any]:
     """The ``{class_path, init_args}`` spec that rebuilds ``part``.

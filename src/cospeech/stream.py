@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator
-from typing import TYPE_CHECKING, BinaryIO
+from typing import BinaryIO
 
 import numpy as np
 import torch
@@ -27,45 +27,50 @@ from numpy.typing import NDArray
 
 from cospeech.errors import GenerationError
 from cospeech.features.streaming import FeatureStream
+from cospeech.inference import MotionCodec
+from cospeech.models import NetworkStream
 from cospeech.motion import Motion
 from cospeech.motion.postprocess import SavgolStream
-
-if TYPE_CHECKING:
-    from cospeech.generate import Generator
 
 __all__ = ["PCM_FORMATS", "MotionStream", "paced_chunks", "pcm_chunks"]
 
 
 class MotionStream:
-    """One live recording through a :class:`~cospeech.generate.Generator`'s model.
+    """One live recording through a streaming network.
 
     Args:
-        generator: The generator (its model must stream: the ``realtime`` recipe's).
+        codec: The model's codec (:class:`~cospeech.inference.MotionCodec`): features in,
+            motion out, with its checks.
+        network: The network's stream (:meth:`~cospeech.models.GestureNetwork.stream`).
         speaker: Zero-based speaker index, or None.
         name: For messages.
+        device: Where the network runs.
 
     Raises:
         FeatureError: A feature needs the whole recording (a transcript, Praat's pitch).
-        GenerationError: The network cannot stream.
+        GenerationError: The codec resamples its output (a stream gives the model's rate).
     """
 
-    def __init__(self, generator: Generator, speaker: int | None = None, name: str = "stream"):
-        if generator.output_fps is not None:
+    def __init__(
+        self,
+        codec: MotionCodec,
+        network: NetworkStream,
+        speaker: int | None = None,
+        name: str = "stream",
+        device: str | torch.device = "cpu",
+    ) -> None:
+        if codec.output_fps is not None:
             raise GenerationError(
-                f"output fps {generator.output_fps:g}: a stream gives its frames at the model's "
-                f"{generator.fps:g} fps, as each is decided; resample the recording afterwards"
+                f"output fps {codec.output_fps:g}: a stream gives its frames at the model's "
+                f"{codec.fps:g} fps, as each is decided; resample the recording afterwards"
             )
-        self.generator = generator
-        self.network = generator.model.stream(**generator.options)
+        self.codec = codec
+        self.network = network
+        self.device = torch.device(device)
         self.features = FeatureStream(
-            generator.pipeline,
-            generator.stats,
-            generator.sample_rate,
-            speaker,
-            fps=generator.fps,
-            name=name,
+            codec.pipeline, codec.stats, codec.sample_rate, speaker, fps=codec.fps, name=name
         )
-        self.smoothing = None if generator.smoothing is None else SavgolStream(*generator.smoothing)
+        self.smoothing = None if codec.smoothing is None else SavgolStream(*codec.smoothing)
         self.fps = self.features.fps
         self.name = name
 
@@ -81,36 +86,31 @@ class MotionStream:
         return self.features.lookahead_seconds + (network + smoothing) / self.fps
 
     def push(self, audio: NDArray[np.floating]) -> Motion:
-        """Feeds samples (mono, the generator's rate); returns the motion frames now decided."""
+        """Feeds samples (mono, the codec's rate); returns the motion frames now decided."""
         return self._motion(self._poses(self.features.push(audio)), final=False)
 
     def finish(self) -> Motion:
         """The frames left at the end of the recording."""
         poses = self._poses(self.features.finish())
-        rest = self.network.finish().float().cpu().numpy()
+        with torch.no_grad():
+            rest = self.network.finish().float().cpu().numpy()
         return self._motion(np.concatenate([poses, rest]), final=True)
 
     def _poses(self, features: NDArray[np.float32]) -> NDArray[np.float32]:
         if not len(features):
-            return np.zeros((0, self.generator.model.out_dim), np.float32)
-        device = self.generator.device
+            return np.zeros((0, self.codec.out_dim), np.float32)
         with torch.no_grad():
-            out = self.network.push(torch.from_numpy(features).to(device))
+            out = self.network.push(torch.from_numpy(features).to(self.device))
         return out.float().cpu().numpy()
 
     def _motion(self, poses: NDArray[np.float32], final: bool) -> Motion:
-        g = self.generator
-        data = g.unnormalized(poses, self.name)
+        data = self.codec.unnormalized(poses, self.name)
         if self.smoothing is not None:
             smoothed = [self.smoothing.push(data)] if len(data) else []
             if final:
                 smoothed.append(self.smoothing.finish())
-            data = (
-                np.concatenate(smoothed).reshape(-1, g.representation.dim)
-                if smoothed
-                else (data[:0])
-            )
-        return g.representation.decode(data, 1.0 / self.fps)
+            data = np.concatenate(smoothed).reshape(-1, self.codec.out_dim) if smoothed else data
+        return self.codec.decode(data)
 
 
 #: Raw PCM sample formats ``cospeech stream`` reads: name -> numpy dtype and full scale.

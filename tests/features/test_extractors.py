@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from cospeech.data import Clip, parse_transcript
-from cospeech.data.synthetic import SyntheticSpeaker, synthesize_clip
 from cospeech.features import FEATURES, FeatureError, TranscriptExtractor, WordVectors
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
+from cospeech.testing import check_extractor
 
 
 def speech_like(seconds: float, rate: int = 44100, seed: int = 0) -> np.ndarray:
@@ -18,46 +18,9 @@ def speech_like(seconds: float, rate: int = 44100, seed: int = 0) -> np.ndarray:
     return (0.3 * voiced * tone + 0.01 * rng.normal(size=t.shape)).astype(np.float32)
 
 
-WORDS = parse_transcript("0.1\t0.5\tHello,\n0.6\t1.2\tthere is\n1.3\t1.6\t#laugh#\n")
-
-
-JOINTS = ["b_head", "b_neck0", "b_r_forearm", "b_l_forearm"]
-
-
-def make(name: str, tmp_path):
-    cls = FEATURES.get(name)
-    if cls is TranscriptExtractor:
-        (tmp_path / "v.vec").write_text("2 3\nHello 1 2 3\nthere 4 5 6\n")
-        return cls(word_vectors=tmp_path / "v.vec")
-    if name == "interlocutor":
-        return cls("prosody")
-    if name == "interlocutor_motion":
-        return cls({"class_path": "expmap", "init_args": {"joints": JOINTS, "root": "body_world"}})
-    return cls()
-
-
-def dyadic_clip(seconds: float) -> Clip:
-    """A clip with an interlocutor who has speech, a transcript, a speaker and motion."""
-    _, _, motion = synthesize_clip(seconds, SyntheticSpeaker.make(0, 3), 0)
-    other = Clip(speech_like(seconds, seed=1), 44100, WORDS, 1, motion, "other")
-    return Clip(
-        speech_like(seconds), 44100, words=WORDS, speaker=3, name="synthetic", interlocutor=other
-    )
-
-
 @pytest.mark.parametrize("name", FEATURES.names())
-@pytest.mark.parametrize("seconds", [1.7, 2.0, 3.37])
-def test_contract(name, seconds, tmp_path):
-    extractor = make(name, tmp_path)
-    clip = dyadic_clip(seconds)
-    values = extractor(clip)
-    assert values.dtype == np.float32
-    assert values.shape == (clip.n_frames, extractor.dim)
-    assert len(extractor.names) == extractor.dim == len(set(extractor.names))
-    assert np.isfinite(values).all()
-    # Deterministic, and a longer clip starts with the same frames (causal framing at the start
-    # is not required, but the frame grid is shared).
-    np.testing.assert_array_equal(extractor(clip), values)
+def test_contract(name):
+    check_extractor(FEATURES.get(name))
 
 
 def test_extractor_refuses_to_pad_silently():

@@ -7,7 +7,9 @@ from cospeech.errors import ConfigError
 from cospeech.features import FeatureError, InterlocutorFeatures, InterlocutorMotion
 from cospeech.features.pipeline import FeaturePipeline
 from cospeech.motion import REPRESENTATIONS
-from tests.features.test_extractors import JOINTS, dyadic_clip
+from cospeech.testing.examples import sample_clip as dyadic_clip
+
+JOINTS = ["b_head", "b_neck0", "b_r_forearm", "b_l_forearm"]
 
 
 def test_an_interlocutor_extractor_is_the_inner_one_on_the_other_clip():

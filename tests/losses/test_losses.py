@@ -6,6 +6,7 @@ import torch
 
 from cospeech.losses import LOSSES, WeightedSum, preset_loss
 from cospeech.models import GestureOutput
+from cospeech.testing import check_loss_term
 
 FIXTURE = Path(__file__).parent.parent / "data" / "tacotron2_small_parity.npz"
 
@@ -29,25 +30,16 @@ def test_preset_loss_equals_the_seeds(prefix, root):
 
 @pytest.mark.parametrize("name", LOSSES.names())
 def test_contract(name):
-    torch.manual_seed(0)
-    term = LOSSES.get(name)(weight=2.0)
-    target = torch.randn(3, 20, 6)
-    lengths = torch.tensor([20, 12, 5])
-    assert term(target, target, lengths) == 0
-    prediction = target + torch.randn_like(target)
-    value = term(prediction, target, lengths)
-    assert value.ndim == 0 and value > 0
-    # padded frames are ignored
-    garbage = prediction.clone()
-    garbage[1, 12:] = 1e6
-    garbage[2, 5:] = -1e6
-    torch.testing.assert_close(term(garbage, target, lengths), value)
-    # an unpadded batch gives the plain mean, as torch's
-    full = torch.full((3,), 20)
-    if name == "pose_mse":
-        torch.testing.assert_close(
-            term(prediction, target, full), torch.nn.functional.mse_loss(prediction, target)
-        )
+    check_loss_term(LOSSES.get(name))
+
+
+def test_pose_mse_of_an_unpadded_batch_is_torchs():
+    target, prediction = torch.randn(3, 20, 6), torch.randn(3, 20, 6)
+    term = LOSSES.get("pose_mse")()
+    torch.testing.assert_close(
+        term(prediction, target, torch.full((3,), 20)),
+        torch.nn.functional.mse_loss(prediction, target),
+    )
 
 
 def test_weighted_sum_from_specs_and_outputs():

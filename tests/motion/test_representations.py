@@ -22,6 +22,7 @@ from cospeech.motion import (
 from cospeech.motion.representations import MatrixRotationRepresentation
 from cospeech.motion.rotations import euler_to_matrix
 from cospeech.registry import Registry
+from cospeech.testing import check_representation
 
 
 @pytest.fixture(scope="module")
@@ -36,6 +37,11 @@ def make(name, **kwargs) -> MotionRepresentation:
 def selected_rotation_columns(rep):
     sk = rep.skeleton
     return [c for j in sk.indices(rep.joint_names) for c in sk.rotation_columns(j)]
+
+
+@pytest.mark.parametrize("name", REPRESENTATIONS.names())
+def test_the_contract_kit(name):
+    check_representation(REPRESENTATIONS.get(name))
 
 
 @pytest.mark.parametrize("name", REPRESENTATIONS.names())

@@ -9,20 +9,14 @@ from cospeech.nn.attention import (
     LocalityConstrainedAttention,
     LookaheadLocalityAttention,
 )
+from cospeech.testing import check_attention, example
 
 Q, D = 12, 10
 
 
 def make(name):
-    cls = ATTENTIONS.get(name)
-    kwargs = {"attention_dim": 8}
-    if name not in ("content", "stepwise_monotonic"):
-        kwargs["n_filters"] = 4
-    if name in ("locality_constrained", "locality_lookahead"):
-        kwargs["window"] = 5
-    if name == "locality_lookahead":
-        kwargs["lookahead"] = 2
-    return cls(Q, D, **kwargs).double()
+    """The variant's own small example (window 5, look-ahead 2: ``example_args``)."""
+    return example(ATTENTIONS.get(name), query_dim=Q, memory_dim=D).double()
 
 
 def run(att, memory, lengths, steps, queries):
@@ -36,33 +30,9 @@ def run(att, memory, lengths, steps, queries):
     return torch.stack(contexts, 1), torch.stack(weights, 1)
 
 
-@pytest.mark.parametrize("training", [True, False], ids=["train", "eval"])
 @pytest.mark.parametrize("name", ATTENTIONS.names())
-def test_contract(name, training):
-    torch.manual_seed(0)
-    att = make(name).train(training)
-    batch, frames = 3, 17
-    memory = torch.randn(batch, frames, D, dtype=torch.float64)
-    queries = torch.randn(batch, frames, Q, dtype=torch.float64, requires_grad=True)
-    lengths = torch.tensor([17, 9, 1])
-    contexts, weights = run(att, memory, lengths, frames, queries)
-    assert contexts.shape == (batch, frames, D) and weights.shape == (batch, frames, frames)
-    assert torch.isfinite(contexts).all() and torch.isfinite(weights).all()
-    torch.testing.assert_close(weights.sum(-1), torch.ones(batch, frames, dtype=torch.float64))
-    for b, n in enumerate(lengths.tolist()):
-        assert not weights[b, :, n:].any()  # nothing on padding
-    # an item of the padded batch gets what it gets alone
-    for b, n in enumerate(lengths.tolist()):
-        alone_c, alone_w = run(
-            att, memory[b : b + 1, :n], lengths[b : b + 1], frames, queries[b : b + 1]
-        )
-        torch.testing.assert_close(alone_c[0], contexts[b], atol=1e-10, rtol=0)
-        torch.testing.assert_close(alone_w[0], weights[b, :, :n], atol=1e-10, rtol=0)
-    if name == "stepwise_monotonic" and not training:
-        return  # hard alignments: no gradient, by design
-    (contexts.sum() + (weights * torch.arange(frames)).sum()).backward()
-    assert all(p.grad is not None and p.grad.abs().sum() > 0 for p in att.parameters())
-    assert queries.grad.abs().sum() > 0
+def test_contract(name):
+    check_attention(ATTENTIONS.get(name))
 
 
 @pytest.mark.parametrize(

@@ -42,6 +42,10 @@ class InterlocutorFeatures(FeatureExtractor):
         word_vectors: Passed to the inner extractor when it takes it (the transcript's vectors).
     """
 
+    @classmethod
+    def example_args(cls) -> dict[str, Any]:  # noqa: D102
+        return {"extractor": {"class_path": "prosody"}}
+
     def __init__(self, extractor: FeatureExtractor, word_vectors: str | None = None) -> None:
         given: Any = extractor  # a spec is taken too (as recipes and manifests hold it)
         if not isinstance(given, FeatureExtractor):
@@ -87,6 +91,11 @@ class InterlocutorMotion(FeatureExtractor):
     Args:
         representation: A :class:`MotionRepresentation` or its spec.
     """
+
+    @classmethod
+    def example_args(cls) -> dict[str, Any]:  # noqa: D102
+        joints = {"joints": ["b_root", "b_spine0", "b_r_arm"], "root": "body_world"}
+        return {"representation": {"class_path": "expmap", "init_args": joints}}
 
     group = "interlocutor_motion"
 

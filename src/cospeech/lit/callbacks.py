@@ -14,7 +14,7 @@ from torch import Tensor
 
 from cospeech.bundle import bundle_representation
 from cospeech.errors import ConfigError
-from cospeech.generate import decode_output
+from cospeech.inference import decode_output
 
 __all__ = ["BVHWriter", "LastCheckpoint"]
 

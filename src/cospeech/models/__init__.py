@@ -5,7 +5,13 @@ Every family implements :class:`GestureNetwork` (:mod:`cospeech.models.base`) an
 ``flow`` or ``flow_velocity``.
 """
 
-from cospeech.models.base import NETWORKS, GestureNetwork, NetworkStream, build_network
+from cospeech.models.base import (
+    NETWORKS,
+    GenerationOption,
+    GestureNetwork,
+    NetworkStream,
+    build_network,
+)
 from cospeech.models.flow import FlowGesture, VelocityFlowGesture
 from cospeech.models.tacotron2.network import Tacotron2Gesture
 from cospeech.models.tacotron2.streaming import StreamingTacotron2
@@ -14,6 +20,7 @@ from cospeech.nn.output import GestureOutput
 __all__ = [
     "NETWORKS",
     "FlowGesture",
+    "GenerationOption",
     "GestureNetwork",
     "GestureOutput",
     "NetworkStream",

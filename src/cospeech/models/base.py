@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import inspect
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import torch
@@ -29,7 +30,43 @@ from cospeech.registry import Registry
 if TYPE_CHECKING:
     from cospeech.losses import WeightedSum
 
-__all__ = ["NETWORKS", "GestureNetwork", "NetworkStream", "build_network", "data_size"]
+__all__ = [
+    "NETWORKS",
+    "GenerationOption",
+    "GestureNetwork",
+    "NetworkStream",
+    "build_network",
+    "data_size",
+]
+
+
+@dataclass(frozen=True)
+class GenerationOption:
+    """One keyword argument of a family's :meth:`~GestureNetwork.generate`, as users give it.
+
+    ``cospeech generate`` and ``cospeech stream`` offer every registered family's options as
+    flags (``--name``; underscores as hyphens), parsed by ``parse`` and checked by the
+    family's :meth:`~GestureNetwork.check_generation_options`; ``Generator(options=...)``
+    takes them by name.
+
+    Args:
+        name: The keyword of :meth:`~GestureNetwork.generate`.
+        parse: Turns the command line's text into the value (``int``, ``float``, a checked
+            type such as :func:`cospeech.options.count`); it raises ``ValueError`` or
+            ``argparse.ArgumentTypeError`` for a bad one.
+        help: One line for ``--help``.
+        command_line: False for an option only Python gives (another flag sets it).
+    """
+
+    name: str
+    parse: Callable[[str], Any] = str
+    help: str = ""
+    command_line: bool = True
+
+    @property
+    def flag(self) -> str:
+        """The command-line flag: ``--name`` with underscores as hyphens."""
+        return "--" + self.name.replace("_", "-")
 
 
 def data_size(name: str, value: int | None) -> int:
@@ -78,8 +115,11 @@ class GestureNetwork(Part, nn.Module, ABC):
 
     in_dim: int
     out_dim: int
-    #: Names of the keyword arguments of :meth:`generate` beyond the common ones that
-    #: generation may set (``cospeech generate`` options, ``Generator(options=...)``).
+    #: The keyword arguments of :meth:`generate` beyond the common ones that generation may
+    #: set, declared (``cospeech generate`` flags, ``Generator(options=...)``).
+    generation_option_specs: ClassVar[tuple[GenerationOption, ...]] = ()
+    #: Further options by name only (a command-line type from the default's: int, float,
+    #: else text), for a family that needs no more.
     generation_option_names: ClassVar[tuple[str, ...]] = ()
 
     @abstractmethod
@@ -172,10 +212,35 @@ class GestureNetwork(Part, nn.Module, ABC):
         return NETWORKS.alias_of(cls) or cls.__name__
 
     @classmethod
+    def declared_generation_options(cls) -> tuple[GenerationOption, ...]:
+        """Every generation option, declared or named (:attr:`generation_option_specs` first)."""
+        declared = list(cls.generation_option_specs)
+        known = {o.name for o in declared}
+        defaults = cls.generation_options()
+        for name in cls.generation_option_names:
+            if name not in known:
+                default = defaults[name]
+                parse = type(default) if type(default) in (int, float) else str
+                declared.append(GenerationOption(name, parse))
+                known.add(name)
+        return tuple(declared)
+
+    @classmethod
     def generation_options(cls) -> dict[str, Any]:
-        """The generation options and their defaults, from :meth:`generate`'s signature."""
+        """The generation options and their defaults, from :meth:`generate`'s signature.
+
+        Raises:
+            TypeError: An option is declared that :meth:`generate` has no keyword for.
+        """
         parameters = inspect.signature(cls.generate).parameters
-        return {name: parameters[name].default for name in cls.generation_option_names}
+        names = [o.name for o in cls.generation_option_specs]
+        names += [n for n in cls.generation_option_names if n not in names]
+        missing = [n for n in names if n not in parameters]
+        if missing:
+            raise TypeError(
+                f"{cls.__name__}: generation option(s) {missing} are not keywords of its generate()"
+            )
+        return {name: parameters[name].default for name in names}
 
     def check_generation_options(self, options: Mapping[str, Any]) -> dict[str, Any]:
         """``options`` if :meth:`generate` takes them all (a family may check values too).

@@ -27,7 +27,6 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from cospeech.bundle import BUNDLE_KEY
 from cospeech.errors import CospeechError, GenerationError, OutputError
 from cospeech.models.tacotron2.network import Tacotron2Gesture
 from cospeech.nn.attention import LocalityConstrainedAttention
@@ -149,11 +148,12 @@ def export_onnx(checkpoint: str | PathLike[str], out: str | PathLike[str]) -> di
             window (the flow family is not exported).
         OutputError: ``out`` cannot be written.
     """
-    from cospeech.checkpoint import load_checkpoint
-    from cospeech.generate import Generator
+    from cospeech.inference import InferenceCheckpoint
 
-    generator = Generator.from_checkpoint(checkpoint, smoothing=None)
-    network = generator.model
+    contents = InferenceCheckpoint.read(checkpoint)
+    network = contents.build_network()
+    codec = contents.codec(smoothing=None)
+    codec.check_network(network.in_dim, network.out_dim, contents.source)
     attention = getattr(getattr(network, "decoder", None), "attention", None)
     if not isinstance(network, Tacotron2Gesture) or not isinstance(
         attention, LocalityConstrainedAttention
@@ -162,8 +162,7 @@ def export_onnx(checkpoint: str | PathLike[str], out: str | PathLike[str]) -> di
             f"export: the {network.family()} network is not exported; ONNX export takes the "
             "Tacotron2 family with a locality-constrained attention (the preset, realtime)"
         )
-    contents = load_checkpoint(checkpoint)
-    bundle, hparams = contents[BUNDLE_KEY], contents.get("hyper_parameters") or {}
+    bundle = contents.bundle
     folder = Path(out)
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -224,8 +223,8 @@ def export_onnx(checkpoint: str | PathLike[str], out: str | PathLike[str]) -> di
         "family": network.family(),
         "in_dim": network.in_dim,
         "out_dim": network.out_dim,
-        "fps": bundle.get("fps", 30.0),
-        "sample_rate": generator.sample_rate,
+        "fps": codec.fps,
+        "sample_rate": codec.sample_rate,
         "window": {"behind": attention.window, "ahead": attention.ahead, "halo": attention.halo},
         "states": sizes,
         "prenet": {
@@ -235,16 +234,16 @@ def export_onnx(checkpoint: str | PathLike[str], out: str | PathLike[str]) -> di
             "inference_dropout": bool(network.inference_prenet_dropout),
         },
         "lookahead_frames": getattr(network, "lookahead_frames", None),
-        "smoothing": hparams.get("smoothing"),
-        "normalize_motion": generator.motion_mean is not None,
+        "smoothing": contents.smoothing,
+        "normalize_motion": codec.motion_mean is not None,
         "bundle": _plain_bundle(bundle),
     }
     arrays = {
-        "feature_mean": generator.stats.mean,
-        "feature_std": generator.stats.std,
+        "feature_mean": codec.stats.mean,
+        "feature_std": codec.stats.std,
     }
-    if generator.motion_mean is not None and generator.motion_std is not None:
-        arrays["motion_mean"], arrays["motion_std"] = generator.motion_mean, generator.motion_std
+    if codec.motion_mean is not None and codec.motion_std is not None:
+        arrays["motion_mean"], arrays["motion_std"] = codec.motion_mean, codec.motion_std
     matrix = (bundle.get("word_vectors") or {}).get("matrix")
     if isinstance(matrix, torch.Tensor):
         arrays["word_vectors"] = matrix.float().numpy()

@@ -8,7 +8,6 @@ from the same files, through cospeech's own pipeline.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from os import PathLike
 from pathlib import Path
@@ -19,8 +18,9 @@ from numpy.typing import NDArray
 
 from cospeech.data.clip import Clip
 from cospeech.errors import CheckpointError, ConfigError
-from cospeech.features.pipeline import FeatureStats
-from cospeech.motion import Motion
+from cospeech.features.pipeline import FeaturePipeline, FeatureStats
+from cospeech.inference import GenerationInput, MotionCodec
+from cospeech.motion import Motion, MotionRepresentation
 
 __all__ = ["OnnxGenerator"]
 
@@ -86,56 +86,79 @@ class OnnxGenerator:
             )
             for name in ("encoder", "decoder_step", "postnet")
         }
-        self.pipeline, self.representation = self._parts(meta["bundle"], arrays, meta_path)
-        self.stats = FeatureStats(arrays["feature_mean"], arrays["feature_std"])
-        self.motion_mean = arrays.get("motion_mean")
-        self.motion_std = arrays.get("motion_std")
-        self.sample_rate = int(meta["sample_rate"])
-        self.fps = float(meta["fps"])
         given = meta["smoothing"] if smoothing == "model" else smoothing
-        self.smoothing = None if given is None else (int(given[0]), int(given[1]))
+        self.codec = self._codec(meta, arrays, meta_path, given)
+        self.sample_rate = self.codec.sample_rate
+        self.fps = self.codec.fps
         prenet = meta["prenet"]
         self.dropout = prenet["inference_dropout"] if prenet_dropout is None else prenet_dropout
         self.seed = seed
 
     @staticmethod
-    def _parts(bundle: dict[str, Any], arrays: dict[str, NDArray[Any]], source: Path) -> Any:
+    def _codec(
+        meta: dict[str, Any], arrays: dict[str, NDArray[Any]], source: Path, smoothing: Any
+    ) -> MotionCodec:
+        """The export's codec: the bundle of ``cospeech.json`` with the arrays beside it."""
         import torch
 
-        from cospeech.bundle import bundle_pipeline, bundle_representation
-
+        bundle = meta["bundle"]
         vectors = bundle.get("word_vectors")
         if isinstance(vectors, dict) and "matrix" in vectors:
             bundle = {
                 **bundle,
                 "word_vectors": {**vectors, "matrix": torch.from_numpy(arrays["word_vectors"])},
             }
-        pipeline, _ = bundle_pipeline(bundle, None, str(source))
-        return pipeline, bundle_representation(bundle, str(source))
+        # The feature statistics are the export's arrays (the checkpoint's, as exported).
+        bundle = {
+            **bundle,
+            "stats": {"mean": arrays["feature_mean"], "std": arrays["feature_std"]},
+        }
+        motion = None
+        if "motion_mean" in arrays and "motion_std" in arrays:
+            motion = (arrays["motion_mean"], arrays["motion_std"])
+        return MotionCodec.from_bundle(
+            bundle,
+            motion,
+            source=str(source),
+            smoothing=None if smoothing is None else (int(smoothing[0]), int(smoothing[1])),
+            sample_rate=int(meta["sample_rate"]),
+            fps=float(meta["fps"]),
+        )
+
+    @property
+    def pipeline(self) -> FeaturePipeline:
+        """The feature pipeline of the exported model."""
+        return self.codec.pipeline
+
+    @property
+    def stats(self) -> FeatureStats:
+        """The training set's feature statistics."""
+        return self.codec.stats
+
+    @property
+    def representation(self) -> MotionRepresentation:
+        """The exported model's representation (its skeleton is the output's)."""
+        return self.codec.representation
+
+    @property
+    def smoothing(self) -> tuple[int, int] | None:
+        """Savitzky-Golay ``(window, order)`` of the output, or None."""
+        return self.codec.smoothing
 
     def features(self, clip: Clip) -> NDArray[np.float32]:
         """``(frames, in_dim)`` normalised input features of a clip."""
-        return self.stats.normalize(self.pipeline.extract(clip).values)
+        return self.codec.features(clip)
 
     def generate(
         self, wav: Path_ | Clip, tsv: Path_ | None = None, speaker: int | None = None
     ) -> Motion:
         """Motion for one clip (as :meth:`cospeech.generate.Generator.generate`)."""
-        from cospeech.generate import decode_output
-
-        if isinstance(wav, Clip):
-            clip = wav if speaker is None else dataclasses.replace(wav, speaker=speaker)
-        else:
-            clip = Clip.from_files(wav, tsv, speaker, None, self.sample_rate, self.fps)
-        values = self.values(self.features(clip))
-        return decode_output(values, self.representation, self.smoothing, self.fps)
+        clip = self.codec.clip(GenerationInput(wav, tsv, speaker))
+        return self.codec.to_motion(self.network(self.features(clip)), clip.name)
 
     def values(self, features: NDArray[np.float32]) -> NDArray[np.float64]:
-        """The motion ``(T, C)`` in the representation's units (before smoothing)."""
-        out = self.network(features).astype(np.float64)
-        if self.motion_mean is not None and self.motion_std is not None:
-            out = out * self.motion_std + self.motion_mean
-        return out
+        """The motion ``(T, C)`` in the representation's units (before smoothing), checked."""
+        return self.codec.unnormalized(self.network(features))
 
     def network(self, features: NDArray[np.float32]) -> NDArray[np.float32]:
         """The exported network on ``(T, in_dim)`` normalised features: ``(T, out_dim)``."""

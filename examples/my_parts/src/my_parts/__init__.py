@@ -1,8 +1,8 @@
-"""Parts of one's own: a causal content attention and a jerk loss term, registered by alias.
+"""Parts of one's own: a causal content attention, a jerk loss term and a GRU model family.
 
 Installed (``pip install examples/my_parts``), the package's ``cospeech.parts`` entry point
 makes every ``cospeech`` command import this module, so recipes and checkpoints may name
-``causal_content`` and ``jerk``.
+``causal_content``, ``jerk`` and ``gru`` (:mod:`my_parts.gru`).
 """
 
 from __future__ import annotations
@@ -11,8 +11,9 @@ import torch
 
 from cospeech.losses import LOSSES, VelocityLoss
 from cospeech.nn.attention import ATTENTIONS, ContentAttention, length_mask
+from my_parts.gru import GRUGesture
 
-__all__ = ["CausalContentAttention", "JerkLoss"]
+__all__ = ["CausalContentAttention", "GRUGesture", "JerkLoss"]
 
 
 @ATTENTIONS.register("causal_content")

@@ -25,12 +25,12 @@ from torch import Tensor
 
 from cospeech.config import instantiate
 from cospeech.errors import ConfigError, GenerationOptionError
-from cospeech.models.base import NETWORKS, GestureNetwork, data_size
+from cospeech.models.base import NETWORKS, GenerationOption, GestureNetwork, data_size
 from cospeech.models.flow.solvers import SOLVERS, ODESolver
 from cospeech.models.flow.transformer import FlowTransformer
 from cospeech.nn.attention.base import length_mask
 from cospeech.nn.output import GestureOutput
-from cospeech.options import check_range
+from cospeech.options import check_range, count, real
 
 if TYPE_CHECKING:
     from cospeech.losses import WeightedSum
@@ -82,7 +82,22 @@ class FlowGesture(GestureNetwork):
             ``overlap`` windowed generation may use.
     """
 
-    generation_option_names = ("steps", "solver", "guidance", "window", "overlap")
+    @classmethod
+    def example_args(cls) -> dict[str, Any]:  # noqa: D102
+        return {"dim": 16, "layers": 1, "heads": 2, "radius": 4, "ff_dim": 16, "seed_frames": 4}
+
+    generation_option_specs = (
+        GenerationOption("steps", count(1, 10**5), "ODE solver steps (10)"),
+        GenerationOption("solver", str, "ODE solver: euler (default), midpoint, or your own"),
+        GenerationOption(
+            "guidance",
+            real(0, 1e3),
+            "classifier-free guidance scale: 1 the speech-conditioned prediction alone, 0 none "
+            "of the speech, above 1 stronger",
+        ),
+        GenerationOption("window", count(2, 10**7), "frames per window (default: one pass)"),
+        GenerationOption("overlap", count(1, 10**5), "frames a window continues (seed_frames)"),
+    )
 
     def __init__(
         self,
@@ -365,10 +380,10 @@ def _noise(like: Tensor, lengths: Tensor, generators: list[torch.Generator] | No
     if generators is None:
         return torch.randn_like(like)
     noise = torch.zeros_like(like)
-    for item, (count, generator) in enumerate(zip(lengths.tolist(), generators, strict=True)):
-        if count > 0:
-            shape = (count, like.shape[-1])
-            noise[item, :count] = torch.randn(
+    for item, (frames, generator) in enumerate(zip(lengths.tolist(), generators, strict=True)):
+        if frames > 0:
+            shape = (frames, like.shape[-1])
+            noise[item, :frames] = torch.randn(
                 shape, generator=generator, device=like.device, dtype=like.dtype
             )
     return noise

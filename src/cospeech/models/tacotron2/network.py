@@ -11,7 +11,13 @@ from torch import Tensor
 from cospeech.config import instantiate
 from cospeech.errors import ConfigError, GenerationError
 from cospeech.execution.fused import InferenceCell
-from cospeech.models.base import NETWORKS, GestureNetwork, NetworkStream, data_size
+from cospeech.models.base import (
+    NETWORKS,
+    GenerationOption,
+    GestureNetwork,
+    NetworkStream,
+    data_size,
+)
 from cospeech.models.tacotron2.layers import Decoder, Encoder, Postnet
 from cospeech.nn.attention import ATTENTIONS, Attention, LocalityConstrainedAttention, length_mask
 from cospeech.nn.output import GestureOutput
@@ -51,7 +57,17 @@ class Tacotron2Gesture(GestureNetwork):
             (True); False makes generation deterministic.
     """
 
-    generation_option_names = ("prenet_dropout",)
+    @classmethod
+    def example_args(cls) -> dict[str, Any]:  # noqa: D102
+        return {
+            "encoder_dim": 16, "prenet_dim": 8, "attention_rnn_dim": 16, "decoder_rnn_dim": 16,
+            "postnet_channels": 8, "inference_prenet_dropout": False,
+        }  # fmt: skip
+
+    generation_option_specs = (
+        # The command line's --no-dropout (Generator's prenet_dropout=False) sets it.
+        GenerationOption("prenet_dropout", command_line=False),
+    )
     # Subclasses swap these (see reference.py here for the seed's padded-batch behaviour).
     encoder_class: type[Encoder] = Encoder
     decoder_class: type[Decoder] = Decoder

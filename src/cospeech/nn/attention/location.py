@@ -30,6 +30,10 @@ class ContentAttention(Attention):
         attention_dim: Size of the hidden layer (128 in the preset).
     """
 
+    @classmethod
+    def example_args(cls) -> dict[str, Any]:  # noqa: D102
+        return {"attention_dim": 8}
+
     def __init__(self, query_dim: int, memory_dim: int, attention_dim: int = 128) -> None:
         super().__init__()
         self.query = nn.Linear(query_dim, attention_dim, bias=False)
@@ -77,6 +81,10 @@ class LocationSensitiveAttention(ContentAttention):
         kernel_size: Location convolution width (31).
     """
 
+    @classmethod
+    def example_args(cls) -> dict[str, Any]:  # noqa: D102
+        return {**super().example_args(), "n_filters": 4, "kernel_size": 7}
+
     def __init__(
         self,
         query_dim: int,
@@ -114,6 +122,10 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         kernel_size: Location kernel (31).
         window: ``W``, frames each side (30 in the preset).
     """
+
+    @classmethod
+    def example_args(cls) -> dict[str, Any]:  # noqa: D102
+        return {**super().example_args(), "window": 5}
 
     def __init__(
         self,
@@ -218,6 +230,10 @@ class LookaheadLocalityAttention(LocalityConstrainedAttention):
         window: ``W``, frames behind the step.
         lookahead: ``A``, frames ahead of it (0: none).
     """
+
+    @classmethod
+    def example_args(cls) -> dict[str, Any]:
+        return {**super().example_args(), "lookahead": 2}
 
     def __init__(
         self,
