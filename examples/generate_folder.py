@@ -3,7 +3,9 @@
     python examples/generate_folder.py last.ckpt speech/ generated/ --tsv transcripts/ --speaker 3
 
 The same as ``cospeech generate --checkpoint last.ckpt --wav speech/ --tsv transcripts/ -o
-generated/``; this shows the Python API.
+generated/``, through the same input discovery (``cospeech.inference.speech_inputs``: the
+``.wav`` files of the folder, each with the transcript of its stem where there is one); this
+shows the Python API.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import argparse
 from pathlib import Path
 
 from cospeech import Generator
-from cospeech.generate import GenerationInput
+from cospeech.inference import speech_inputs
 
 
 def main(argv: list[str] | None = None) -> list[Path]:
@@ -27,10 +29,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     args = parser.parse_args(argv)
 
     generator = Generator.from_checkpoint(args.checkpoint, batch_size=args.batch_size)
-    items = []
-    for wav in sorted(args.wav_dir.glob("*.wav")):
-        tsv = args.tsv / f"{wav.stem}.tsv" if args.tsv else None
-        items.append(GenerationInput(wav, tsv if tsv and tsv.is_file() else None, args.speaker))
+    items, _ = speech_inputs(args.wav_dir, args.tsv, args.speaker)
     written = generator.generate_to_folder(items, args.out_dir)
     print(f"wrote {len(written)} file(s) to {args.out_dir}")
     return written

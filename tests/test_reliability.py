@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 from cospeech import cli
 from cospeech.atomic import atomic_path
 from cospeech.checkpoint import load_checkpoint
+from cospeech.cli.main import COMMANDS
 from cospeech.data.cache import read_cached_clip
 from cospeech.data.clip import load_audio
 from cospeech.data.transcript import read_transcript
@@ -522,6 +523,16 @@ def _command_lines(draw):
     return argv
 
 
+def _recorder(ran: list[object], name: str):
+    """A command handler that only records that it ran."""
+
+    def handler(args) -> int:
+        ran.append(name)
+        return 0
+
+    return handler
+
+
 @settings(
     max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
@@ -533,9 +544,10 @@ def test_the_parser_never_lets_a_traceback_out(argv, capsys, monkeypatch, tmp_pa
     """
     monkeypatch.chdir(tmp_path)
     ran: list[object] = []
-    for name in dir(cli):
-        if name.startswith("_cmd_"):
-            monkeypatch.setattr(cli, name, lambda args, _name=name: ran.append(_name) or 0)
+    for module in COMMANDS:
+        for name in ("run", "run_train_fgd"):
+            if hasattr(module, name):
+                monkeypatch.setattr(module, name, _recorder(ran, f"{module.__name__}.{name}"))
     try:
         status = cli.main(argv)
     except SystemExit as exc:  # --help and --version exit 0 through argparse

@@ -4,7 +4,8 @@
   motion statistics, smoothing and rates of a checkpoint, read and checked once.
 - :class:`MotionCodec`: clip -> normalised features, network values -> :class:`Motion`
   (unnormalised, checked finite, smoothed, decoded, resampled), for every backend.
-- :class:`GenerationInput` and :func:`dataset_inputs`: what generation is asked for.
+- :class:`GenerationInput`, :func:`speech_inputs` and :func:`dataset_inputs`: what generation
+  is asked for (files, folders by stem, a dataset's split).
 
 The backends build on it: :class:`~cospeech.generate.Generator` (PyTorch, batched),
 :class:`~cospeech.stream.MotionStream` (a network's stream), :func:`~cospeech.onnx.export_onnx`
@@ -13,12 +14,14 @@ and :class:`~cospeech.onnx.OnnxGenerator` (ONNX Runtime). Nothing here imports L
 
 from cospeech.inference.checkpoint import InferenceCheckpoint
 from cospeech.inference.codec import MotionCodec, decode_output
-from cospeech.inference.inputs import GenerationInput, dataset_inputs
+from cospeech.inference.inputs import GenerationInput, Interlocutor, dataset_inputs, speech_inputs
 
 __all__ = [
     "GenerationInput",
     "InferenceCheckpoint",
+    "Interlocutor",
     "MotionCodec",
     "dataset_inputs",
     "decode_output",
+    "speech_inputs",
 ]

@@ -1,4 +1,9 @@
-"""What generation is asked for: a clip's files (or a loaded clip), and a dataset split's clips."""
+"""What generation is asked for: a clip's files (or a loaded clip), a folder's, a dataset split's.
+
+The command line's ``--wav/--tsv/--data`` and ``examples/generate_folder.py`` find their inputs
+here: a file, a folder of ``.wav`` with transcripts (and an interlocutor's files) by stem, or a
+split of any dataset layout.
+"""
 
 from __future__ import annotations
 
@@ -8,8 +13,9 @@ from pathlib import Path
 
 from cospeech.data.clip import Clip
 from cospeech.data.genea2023 import DyadicEntry, open_dataset
+from cospeech.errors import InputFileError
 
-__all__ = ["GenerationInput", "Path_", "dataset_inputs"]
+__all__ = ["GenerationInput", "Interlocutor", "Path_", "dataset_inputs", "speech_inputs"]
 
 Path_ = str | PathLike[str]
 
@@ -61,3 +67,80 @@ def dataset_inputs(root: Path_, split: str) -> tuple[list[GenerationInput], list
             interlocutor = GenerationInput(other.wav, other.tsv, other.speaker, bvh=other.bvh)
         items.append(GenerationInput(e.wav, e.tsv, e.speaker, e.name, interlocutor))
     return items, problems
+
+
+@dataclass(frozen=True)
+class Interlocutor:
+    """The other party's files in a dyadic recording: files for one clip, folders for many.
+
+    Args:
+        wav: Its audio (a file, or a folder with the main clips' stems).
+        tsv: Its transcript (file or folder), or None.
+        bvh: Its motion (file or folder), or None.
+        speaker: Its zero-based speaker index, or None.
+    """
+
+    wav: Path_
+    tsv: Path_ | None = None
+    bvh: Path_ | None = None
+    speaker: int | None = None
+
+    def input_for(self, stem: str | None = None) -> GenerationInput:
+        """The interlocutor's input: its files, or with ``stem`` those of that stem.
+
+        Raises:
+            InputFileError: Its audio is not there.
+        """
+        if stem is None:
+            if not Path(self.wav).is_file():
+                raise InputFileError("interlocutor audio file not found", self.wav)
+            return GenerationInput(self.wav, self.tsv, self.speaker, bvh=self.bvh)
+        wav = beside(self.wav, stem, "wav")
+        if wav is None:
+            raise InputFileError(f"no interlocutor audio {stem}.wav", self.wav)
+        tsv, bvh = beside(self.tsv, stem, "tsv"), beside(self.bvh, stem, "bvh")
+        return GenerationInput(wav, tsv, self.speaker, bvh=bvh)
+
+
+def beside(folder: Path_ | None, stem: str, suffix: str) -> Path | None:
+    """``folder/stem.suffix`` when it exists, else None."""
+    path = None if folder is None else Path(folder) / f"{stem}.{suffix}"
+    return path if path is not None and path.is_file() else None
+
+
+def speech_inputs(
+    wav: Path_,
+    tsv: Path_ | None = None,
+    speaker: int | None = None,
+    interlocutor: Interlocutor | None = None,
+) -> tuple[list[GenerationInput], bool]:
+    """The inputs of a speech file, or of a folder of ``.wav`` (sorted by name).
+
+    For a folder, ``tsv`` (and the interlocutor's paths) are folders whose files pair up by
+    stem; a clip without its transcript has none.
+
+    Returns:
+        The inputs, and whether ``wav`` was a folder.
+
+    Raises:
+        InputFileError: The file is missing, or the folder has no ``.wav`` files.
+    """
+    path = Path(wav)
+    if path.is_dir():
+        wavs = sorted(path.glob("*.wav"))
+        if not wavs:
+            raise InputFileError("no .wav files in this folder", path)
+        items = [
+            GenerationInput(
+                w,
+                beside(tsv, w.stem, "tsv"),
+                speaker,
+                interlocutor=None if interlocutor is None else interlocutor.input_for(w.stem),
+            )
+            for w in wavs
+        ]
+        return items, True
+    if not path.is_file():
+        raise InputFileError("audio file not found", path)
+    other = None if interlocutor is None else interlocutor.input_for()
+    return [GenerationInput(path, tsv, speaker, interlocutor=other)], False

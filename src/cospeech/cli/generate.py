@@ -1,0 +1,159 @@
+"""``cospeech generate``: BVH for speech, with a checkpoint and nothing else."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from cospeech.cli.base import (
+    Subparsers,
+    add_family_options,
+    add_speaker_options,
+    check_speakers,
+    family_options,
+    option_usage,
+    speaker_note,
+)
+from cospeech.errors import ConfigError, GenerationOptionError, InputFileError, UsageError
+from cospeech.options import SEED, count, output_file, output_folder, real
+
+if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
+    from cospeech.inference import GenerationInput
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(sub: Subparsers) -> None:
+    """The ``generate`` command."""
+    p = sub.add_parser(
+        "generate",
+        help="generate BVH from speech with a trained checkpoint",
+        description="Generates motion for speech with a checkpoint of `cospeech fit`, which "
+        "carries everything needed (features, statistics, representation, skeleton). One clip: "
+        "--wav a.wav [--tsv a.tsv] [--speaker-id N] -o a.bvh. Many, batched: --wav DIR [--tsv DIR] "
+        "-o OUTDIR, or --data ROOT --split tst -o OUTDIR (GENEA 2022 or 2023 layout, speakers "
+        "from its metadata). Models with interlocutor features (genea2023_dyadic) also take the "
+        "other party's --interlocutor-wav/-tsv/-bvh (files, or folders with the same stems). "
+        "Files already in OUTDIR are skipped, so a rerun finishes an interrupted run.",
+    )
+    p.add_argument("--checkpoint", required=True, help="the .ckpt file")
+    p.add_argument("--wav", help="speech audio file, or a folder of .wav files")
+    p.add_argument("--tsv", help="its transcript (file, or folder of .tsv with the same stems)")
+    add_speaker_options(p, "zero-based speaker index (default: none); or:")
+    p.add_argument("--interlocutor-wav", help="the interlocutor's audio (file or folder)")
+    p.add_argument("--interlocutor-tsv", help="the interlocutor's transcript (file or folder)")
+    p.add_argument("--interlocutor-bvh", help="the interlocutor's motion (file or folder)")
+    who = p.add_mutually_exclusive_group()
+    who.add_argument("--interlocutor-speaker", type=count(0), help="its zero-based speaker index")
+    who.add_argument("--interlocutor-speaker-id", type=count(1), help="its metadata id, from 1")
+    p.add_argument("--data", help="a GENEA 2022- or 2023-layout dataset root instead of --wav")
+    p.add_argument("--split", default="tst", help="its split (default: %(default)s)")
+    p.add_argument("-o", "--out", required=True, help="output .bvh file, or folder")
+    p.add_argument("--word-vectors", help="the .vec/.bin file, if the checkpoint only names it")
+    p.add_argument("--device", default="cpu", help="torch device (default: %(default)s)")
+    p.add_argument("--batch-size", type=count(1, 4096), default=16, help="clips decoded together")
+    p.add_argument(
+        "--seed", type=SEED, default=0, help="seed of generation (dropout; the flow's noise)"
+    )
+    p.add_argument(
+        "--no-dropout", action="store_true", help="turn the prenets' inference dropout off"
+    )
+    p.add_argument(
+        "--no-smoothing",
+        action="store_true",
+        help="skip the Savitzky-Golay smoothing (default: the checkpoint's, 9/3 in the preset)",
+    )
+    p.add_argument(
+        "--quantize",
+        choices=["int8"],
+        help="int8 dynamic quantisation of the decoder (CPU; faster, slightly different output)",
+    )
+    p.add_argument(
+        "--fps",
+        type=real(0, 1000, low_open=True),  # motion.resample.MAX_FPS
+        help="frame rate of the BVH written, resampled from the model's (default: the model's, "
+        "as its checkpoint states; 30 in every packaged recipe)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_family_options(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Runs ``cospeech generate``; returns the exit status."""
+    from cospeech.checkpoint import local_path
+    from cospeech.generate import Generator, torch_device
+
+    local_path(args.checkpoint, "--checkpoint")  # a URL is refused before anything is read
+    try:
+        device = torch_device(args.device)
+    except ConfigError as exc:
+        raise UsageError(f"--{exc}") from exc
+    for option in ("speaker", "interlocutor_speaker"):  # metadata ids (from 1) to indices
+        given = getattr(args, f"{option}_id")
+        if given is not None:
+            setattr(args, option, given - 1)
+    items, folder = _inputs(args)
+    out = Path(args.out)
+    folder = folder or out.is_dir()
+    if folder:
+        output_folder(out, "-o/--out")
+    else:
+        output_file(out, "-o/--out")
+    try:
+        generator = Generator.from_checkpoint(
+            args.checkpoint,
+            word_vectors=args.word_vectors,
+            device=device,
+            batch_size=args.batch_size,
+            prenet_dropout=False if args.no_dropout else None,
+            seed=args.seed,
+            **({"smoothing": None} if args.no_smoothing else {}),  # else the checkpoint's
+            quantize=args.quantize,
+            options=family_options(args),
+            output_fps=args.fps,
+        )
+    except GenerationOptionError as exc:
+        raise option_usage(exc) from exc
+    check_speakers(args, generator.n_speakers)
+    who = speaker_note(args)
+    if folder:
+        written = generator.generate_to_folder(items, out, progress=not args.quiet)
+        skipped = len(items) - len(written)
+        note = f" ({skipped} already there, skipped)" if skipped else ""
+        print(f"wrote {len(written)} BVH file(s) to {args.out}{note}; {who}")
+        return 0
+    motion = generator.generate_many(items)[0]
+    motion.to_bvh(out)
+    print(f"wrote {out}: {motion.n_frames} frames ({motion.duration:.2f} s); {who}")
+    return 0
+
+
+# Where a family's generation option lands on the namespace: apart from the command's own.
+_FAMILY_DEST = "family_option_"
+
+
+def _inputs(args: argparse.Namespace) -> tuple[list[GenerationInput], bool]:
+    """The clips the options name (the library finds them), and whether the output is a folder."""
+    from cospeech.inference import Interlocutor, dataset_inputs, speech_inputs
+
+    if args.data is not None:
+        items, problems = dataset_inputs(args.data, args.split)
+        for problem in problems:
+            print(f"cospeech: warning: {problem}", file=sys.stderr)
+        if not items:
+            raise ConfigError(f"{args.data}: no clips in split {args.split!r}")
+        return items, True
+    if args.wav is None:
+        raise ConfigError("generate: give --wav (a file or a folder) or --data with --split")
+    interlocutor = None
+    if args.interlocutor_wav is not None:
+        interlocutor = Interlocutor(
+            args.interlocutor_wav, args.interlocutor_tsv, args.interlocutor_bvh,
+            args.interlocutor_speaker,
+        )  # fmt: skip
+    elif args.interlocutor_tsv or args.interlocutor_bvh:
+        raise InputFileError("--interlocutor-tsv/--interlocutor-bvh need --interlocutor-wav")
+    return speech_inputs(args.wav, args.tsv, args.speaker, interlocutor)
