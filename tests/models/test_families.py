@@ -17,21 +17,34 @@ def test_every_family_keeps_the_protocol(family):
     check_network(NETWORKS.get(family))
 
 
-MOVED = {
-    **{f"cospeech.nn.{m}": f"cospeech.execution.{m}" for m in (
+REMOVED = [
+    *(f"cospeech.nn.{m}" for m in (
         "fused", "deferred", "teacher_forced", "free_run", "context_split", "gates", "product",
-        "quantize", "dropout",
-    )},
-    "cospeech.nn.tacotron2": "cospeech.models.tacotron2.layers",
-    "cospeech.nn.prenet": "cospeech.models.tacotron2.prenet",
-    "cospeech.models.tacotron2_gesture": "cospeech.models.tacotron2.network",
-    "cospeech.models.reference": "cospeech.models.tacotron2.reference",
-}  # fmt: skip
+        "quantize", "dropout", "tacotron2", "prenet",
+    )),
+    "cospeech.models.tacotron2_gesture", "cospeech.models.reference",
+]  # fmt: skip
 
 
-@pytest.mark.parametrize(("old", "new"), MOVED.items())
-def test_old_module_paths_import_the_moved_modules(old, new):
-    assert importlib.import_module(old) is importlib.import_module(new)
+@pytest.mark.parametrize("old", REMOVED)
+def test_the_old_module_paths_are_gone(old):
+    """0.2 removed the re-export modules (the CHANGELOG lists where each went)."""
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module(old)
+
+
+def test_execution_is_a_torch_only_bottom_layer():
+    """Its modules import nothing of cospeech's but each other: no family, no part."""
+    code = (
+        "import importlib, pkgutil, sys, cospeech.execution as e; "
+        "[importlib.import_module(f'cospeech.execution.{m.name}') for m in "
+        "pkgutil.iter_modules(e.__path__)]; "
+        "print(sorted({m for m in sys.modules if m.startswith('cospeech.') "
+        "and not m.startswith('cospeech.execution')}))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
 
 
 def test_the_networks_and_inference_import_no_lightning():

@@ -37,7 +37,7 @@ from cospeech.config import instantiate, load_config, recipe_section
 from cospeech.data.clip import FPS, SAMPLE_RATE, check_model_rate
 from cospeech.data.genea2022 import ClipEntry
 from cospeech.data.genea2023 import open_dataset
-from cospeech.data.layout import fit_representation
+from cospeech.data.representation import fit_representation
 from cospeech.errors import ConfigError, CospeechError, InputFileError, Terminated
 from cospeech.features.audio import preload_librosa
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats

@@ -13,15 +13,12 @@ from os import PathLike
 from pathlib import Path
 from typing import Any
 
-from cospeech.config import instantiate, to_container
-from cospeech.errors import ConfigError, MotionError
+from cospeech.config import to_container
+from cospeech.data.representation import fit_representation
+from cospeech.errors import ConfigError
 from cospeech.features.pipeline import FeaturePipeline
-from cospeech.motion import REPRESENTATIONS, MotionRepresentation, read_bvh
 
-__all__ = ["DataLayout", "data_layout", "first_motion", "fit_representation"]
-
-#: The packaged overlay recipe for skeletons other than GENEA's.
-OWN_SKELETON = "own_skeleton"
+__all__ = ["DataLayout", "data_layout", "first_motion"]
 
 
 @dataclass(frozen=True)
@@ -55,29 +52,6 @@ class DataLayout:
             f"in_dim {self.in_dim}, out_dim {self.out_dim} ({len(self.joints)} of the "
             f"{self.skeleton_joints} joints{root}; {self.source})"
         )
-
-
-def fit_representation(spec: Any, bvh: str | PathLike[str]) -> MotionRepresentation:
-    """The recipe's representation, fitted to the skeleton of the motion file ``bvh``.
-
-    Raises:
-        ConfigError: The representation does not fit the skeleton (it names joints that the
-            file lacks, say); the message names the file and the overlay for one's own
-            skeleton.
-    """
-    representation = instantiate(spec, REPRESENTATIONS, field="representation")
-    motion = read_bvh(bvh)
-    try:
-        representation.fit(motion)
-    except MotionError as exc:
-        sk = motion.skeleton
-        raise ConfigError(
-            f"{bvh}: the recipe's data.representation does not fit this skeleton ({sk.n_joints} "
-            f"joints, root {sk.names[0]!r}): {exc}. For a skeleton of your own add `--config "
-            f"{OWN_SKELETON}` (every joint but fingers and end joints, the root from the "
-            "hierarchy, the network's sizes from the data; see 'Your own data' in the docs)"
-        ) from exc
-    return representation
 
 
 def first_motion(root: str | PathLike[str]) -> Path | None:

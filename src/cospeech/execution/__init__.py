@@ -1,11 +1,10 @@
-"""How the Tacotron2 family runs fast on a CPU: execution machinery, not a kind of part.
+"""How the Tacotron2 family runs fast on a CPU: torch-only execution machinery, not a part.
 
 Fused and deferred LSTM cells (:mod:`~cospeech.execution.fused`,
-:mod:`~cospeech.execution.deferred`), two-pass teacher forcing
-(:mod:`~cospeech.execution.teacher_forced`), free-run buffers allocated once per sequence
-(:mod:`~cospeech.execution.free_run`, :mod:`~cospeech.execution.gates`,
+:mod:`~cospeech.execution.deferred`), free-run buffers (:mod:`~cospeech.execution.gates`,
 :mod:`~cospeech.execution.context_split`), fixed-weight products
 (:mod:`~cospeech.execution.product`), seeded dropout masks (:mod:`~cospeech.execution.dropout`)
-and int8 quantisation (:mod:`~cospeech.execution.quantize`). The Tacotron2 layers and the
-attention variants' step runs use it; other families need none of it.
+and int8 quantisation (:mod:`~cospeech.execution.quantize`). It imports no family: the decoder's
+runs that read the Tacotron2 decoder's layers live with it
+(:mod:`cospeech.models.tacotron2.free_run`, :mod:`cospeech.models.tacotron2.teacher_forced`).
 """

@@ -55,9 +55,9 @@ class CellRun(Protocol):
 class InferenceCell(CellRun, Protocol):
     """A :class:`CellRun` that can also step in place, into buffers allocated once per sequence.
 
-    The decoder's free run (:mod:`cospeech.execution.free_run`) uses :meth:`advance`: at batch one a
-    step's small operations cost as much as their arithmetic, and allocating and viewing their
-    results is a good part of that.
+    A decoder's free run (Tacotron2's: :mod:`cospeech.models.tacotron2.free_run`) uses
+    :meth:`advance`: at batch one a step's small operations cost as much as their arithmetic,
+    and allocating and viewing their results is a good part of that.
     """
 
     def advance(self, x: Tensor, c: Tensor, h: Tensor, gates: GateBuffer) -> None:

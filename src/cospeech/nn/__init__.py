@@ -1,1 +1,1 @@
-"""Pure-torch networks (no Lightning): the Tacotron2 encoder, decoder and postnet, attention."""
+"""Pure-torch building blocks shared across families: the attention part, the network output."""

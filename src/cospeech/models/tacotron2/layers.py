@@ -17,10 +17,10 @@ from torch import Tensor, nn
 
 from cospeech.execution.deferred import DeferredLSTMCell
 from cospeech.execution.dropout import dropout
-from cospeech.execution.free_run import free_run
 from cospeech.execution.fused import CellRun, InferenceCell, fused_run
-from cospeech.execution.teacher_forced import teacher_forced
+from cospeech.models.tacotron2.free_run import free_run
 from cospeech.models.tacotron2.prenet import Prenet
+from cospeech.models.tacotron2.teacher_forced import teacher_forced
 from cospeech.nn.attention.base import Attention, AttentionState, length_mask
 
 __all__ = [
@@ -296,7 +296,7 @@ class Decoder(nn.Module):
 
     @property
     def two_passes(self) -> bool:
-        """Whether teacher forcing runs in two passes (:mod:`cospeech.execution.teacher_forced`).
+        """Whether teacher forcing runs in two passes (:mod:`.teacher_forced` here).
 
         For the base class's step and training cells over plain ``nn.LSTMCell`` cells; a
         subclass that changes either runs :meth:`step` by step.
@@ -367,8 +367,9 @@ class Decoder(nn.Module):
         """Runs ``memory.shape[1]`` steps, teacher-forced from ``targets`` or free-running.
 
         Free-running in eval mode without autograd (generation), with cells that step in
-        place, it is :func:`cospeech.execution.free_run.free_run`: the same outputs, every step's
-        tensors allocated once. Otherwise :meth:`stepwise`. Arguments as :meth:`stepwise`'s.
+        place, it is :func:`~cospeech.models.tacotron2.free_run.free_run`: the same outputs,
+        every step's tensors allocated once. Otherwise :meth:`stepwise`. Arguments as
+        :meth:`stepwise`'s.
         """
         if targets is None and not self.training and not torch.is_grad_enabled():
             if cells is None:
@@ -396,8 +397,8 @@ class Decoder(nn.Module):
         """Runs ``memory.shape[1]`` calls of :meth:`step`, teacher-forced or free-running.
 
         With autograd on and every step fed its target, the same steps run as the two passes of
-        :func:`~cospeech.execution.teacher_forced.teacher_forced` where :attr:`two_passes` allows
-        (equal to rounding, the same random numbers drawn).
+        :func:`~cospeech.models.tacotron2.teacher_forced.teacher_forced` where
+        :attr:`two_passes` allows (equal to rounding, the same random numbers drawn).
 
         Args:
             memory: ``(B, T, D)`` encoder outputs.

@@ -3,7 +3,7 @@
 At batch one a step's prenet is two small products whose weights are out of the cores' caches
 by then (the cells stream 55 MB a step); the module's call also allocates every layer's output.
 :meth:`Prenet.inference_run` writes each layer into a buffer allocated once per sequence, the
-last into the row the attention cell reads (:mod:`cospeech.execution.free_run`).
+last into the row the attention cell reads (:mod:`cospeech.models.tacotron2.free_run`).
 """
 
 from __future__ import annotations

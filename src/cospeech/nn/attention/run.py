@@ -1,7 +1,7 @@
 """How free-running inference runs an attention: one object per sequence, stepping in place.
 
 :meth:`~cospeech.nn.attention.Attention.inference_run` builds it once per sequence; the
-decoder's free run (:mod:`cospeech.execution.free_run`) then calls it at every step with the
+decoder's free run (:mod:`cospeech.models.tacotron2.free_run`) then calls it at every step with the
 query and the buffers the step writes into. The default, :class:`StepwiseRun`, calls the attention's
 ``forward`` and keeps its state; a variant may return a run of its own that keeps its state in
 buffers allocated once (the locality attention's

@@ -5,8 +5,8 @@ import torch
 from torch import Tensor
 
 import cospeech.models.tacotron2.layers as tacotron2
-from cospeech.execution.teacher_forced import teacher_forced
 from cospeech.models.tacotron2.layers import Decoder
+from cospeech.models.tacotron2.teacher_forced import teacher_forced
 from cospeech.nn.attention import ATTENTIONS
 
 OUT, MEMORY, ATTENTION_RNN, DECODER_RNN = 6, 10, 16, 12

@@ -1,0 +1,38 @@
+"""A recipe's motion representation fitted to the data's skeleton, or why it does not fit."""
+
+from __future__ import annotations
+
+from os import PathLike
+from typing import Any
+
+from cospeech.config import instantiate
+from cospeech.errors import ConfigError, MotionError
+from cospeech.motion import REPRESENTATIONS, MotionRepresentation, read_bvh
+
+__all__ = ["OWN_SKELETON", "fit_representation"]
+
+#: The packaged overlay recipe for skeletons other than GENEA's.
+OWN_SKELETON = "own_skeleton"
+
+
+def fit_representation(spec: Any, bvh: str | PathLike[str]) -> MotionRepresentation:
+    """The recipe's representation, fitted to the skeleton of the motion file ``bvh``.
+
+    Raises:
+        ConfigError: The representation does not fit the skeleton (it names joints that the
+            file lacks, say); the message names the file and the overlay for one's own
+            skeleton.
+    """
+    representation = instantiate(spec, REPRESENTATIONS, field="representation")
+    motion = read_bvh(bvh)
+    try:
+        representation.fit(motion)
+    except MotionError as exc:
+        sk = motion.skeleton
+        raise ConfigError(
+            f"{bvh}: the recipe's data.representation does not fit this skeleton ({sk.n_joints} "
+            f"joints, root {sk.names[0]!r}): {exc}. For a skeleton of your own add `--config "
+            f"{OWN_SKELETON}` (every joint but fingers and end joints, the root from the "
+            "hierarchy, the network's sizes from the data; see 'Your own data' in the docs)"
+        ) from exc
+    return representation
