@@ -1,6 +1,6 @@
 """Tacotron2 for gestures, in pure torch and channels-last: encoder, decoder, postnet.
 
-The same network as the seed's (DESIGN.md's table) with every size a constructor argument.
+The same network as the seed's (the preset's table on the docs' "The preset and the seed" page) with every size a constructor argument.
 The decoder's state is a value passed into and out of each step; no tensors are kept on
 ``self`` but parameters. One output frame per input frame; no stop token.
 """
