@@ -5,8 +5,8 @@ cell's weights, 8 MB apiece in fp32 at the preset's size). Their share of the ga
 it: ``W_c c_t + b = sum_j w_tj (W_c m_j + b)`` (the weights sum to one), so with the memory's
 projection ``W_c m_j + b`` computed for every frame once per sequence, a step applies its
 attention weights to the projected rows of its window (61 rows) instead of reading ``W_c``.
-At batch one, where a step is bound by reading the cells' weights, that is a fifth less to
-read (60-s clip: 1.6 instead of 1.9 ms per step on 2 cores). With many rows per step the
+At batch one, where a step is bound by reading the cells' weights, that is a fifth less to read (the
+timings: ``benchmarks/RESULTS.md``, "Measurements behind the code"). With many rows per step the
 product is bound by arithmetic instead and the projection would cost more than it saves, so
 only cells laid out for one row split (:meth:`Splittable.split_context`). The projections
 hold ``T_in x 8H`` numbers per item (0.6 GB in fp32 for a 10-minute clip at the preset's size).
@@ -77,8 +77,7 @@ class FusedContextSplit:
     Args:
         rest: ``(K1 + K2, 4H)`` the rows of the inputs before and after the context, side by
             side: a copy, so that a step is one product; the two row blocks around the context
-            as views took two (a 60-s clip at batch one took 2-3% longer: about 45 us more per
-            step for the two cells, of some 1.6 ms).
+            as views took two (slower at batch one).
         context: ``(D, 4H)`` the context's rows.
         bias: ``(4H,)``.
     """

@@ -71,9 +71,7 @@ class _FixedWeightProduct(torch.autograd.Function):
 
     ``sink`` (a zero slice of the weight-gradient sink) is not read: it only routes the gates'
     gradient to :class:`_WeightGradientSink`. Both products are :class:`FixedProduct` objects laid
-    out for a few rows (2 cores, 16 x 2560 by 2560 x 4096 on an AVX2 AMD EPYC: oneDNN's packed
-    weights 2.8 ms, MKL's weights-first 3.3, autograd's ``x W^T`` 6.3;
-    ``benchmarks/bench_product.py``).
+    out for a few rows, faster than autograd's ``x W^T`` (``benchmarks/bench_product.py``).
     """
 
     @staticmethod
@@ -118,10 +116,8 @@ class DeferredLSTMCell:
         weight, bias = concatenated(cell, projected)  # (4H, K), (4H,)
         weight = weight.to(dtype)
         # In fp32 the fastest layout for the batch's rows (oneDNN's packed weights on most
-        # CPUs, packed once per pass): inside a full-size training step on an AVX2 AMD EPYC it
-        # made forward and backward 1.13x faster than MKL's weights-first layout (median of six
-        # interleaved rounds), on an AVX-512 Xeon no different. Under autocast weights-first,
-        # the layout its timings (benchmarks/RESULTS.md) were measured with.
+        # CPUs, packed once per pass; benchmarks/RESULTS.md, "Measurements behind the code").
+        # Under autocast weights-first, the layout its timings were measured with.
         kind = None if dtype == torch.float32 else "left"
         self._product = FixedProduct.of(weight, bias.to(dtype), batch, kind)
         self._backward = FixedProduct.of(weight.t(), None, batch, kind)

@@ -1,16 +1,15 @@
 """Dropout with ``F.dropout``'s masks, drawn faster where PyTorch's CPU generator allows it.
 
-On CPUs where PyTorch draws ``bernoulli_(keep)`` with its own generator (not MKL's, which it
-uses on Intel CPUs), each element takes one 53-bit uniform ``u`` and is kept where
-``u < keep``: exactly what ``uniform_`` on a float64 tensor of the same layout draws, compared
-with ``keep``. ``bernoulli_`` branches on that comparison per element, and at ``keep = 0.5``
-half the branches miss: on an AVX2 AMD EPYC it took 15 ns an element there, 7.5 at
-``keep = 0.9``, where the uniform draw and its comparison take 7 (2 cores, 16 K elements; the
-draw is serial either way). A training step at the preset's size draws some 25 M elements at
-``keep = 0.5`` (the prenets' and convolutions' dropout). Whether the two draws agree is
-probed once per device and dtype (the masks, and the generator's state after them); where they
-do not, off the CPU, for small tensors (the uniform way costs some 12 us more a call) and near
-0 or 1 (few branches miss), the masks come from ``bernoulli_``. Either way masks, outputs and
+On CPUs where PyTorch draws ``bernoulli_(keep)`` with its own generator (not MKL's, which it uses on
+Intel CPUs), each element takes one 53-bit uniform ``u`` and is kept where ``u < keep``: exactly
+what ``uniform_`` on a float64 tensor of the same layout draws, compared with ``keep``.
+``bernoulli_`` branches on that comparison per element, and at ``keep = 0.5`` half the branches
+miss, which makes it about twice as slow as the uniform draw and its comparison
+(``benchmarks/bench_dropout.py``; the draw is serial either way). A training step at the preset's
+size draws some 25 M elements at ``keep = 0.5`` (the prenets' and convolutions' dropout). Whether
+the two draws agree is probed once per device and dtype (the masks, and the generator's state after
+them); where they do not, off the CPU, for small tensors (the uniform way costs more a call) and
+near 0 or 1 (few branches miss), the masks come from ``bernoulli_``. Either way masks, outputs and
 gradients are ``F.dropout``'s bit for bit (``tests/execution/test_dropout.py``).
 """
 
@@ -24,8 +23,8 @@ from torch import Tensor
 
 __all__ = ["dropout", "dropout_noise", "keep_mask", "uniform_draws_bernoulli"]
 
-# Where bernoulli_ is as fast: 4 K elements at p = 0.5 took 67 us with it, 39 drawn uniform;
-# at p = 0.9, 36 and 39 (16 K: 126 and 115).
+# Where bernoulli_ is as fast: small tensors, and keep probabilities near 0 or 1
+# (benchmarks/RESULTS.md, "Measurements behind the code").
 _FEW = 4096
 _UNPREDICTABLE = 0.25
 

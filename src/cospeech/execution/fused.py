@@ -125,8 +125,8 @@ def transposed_ifog(cell: nn.LSTMCell) -> tuple[Tensor, Tensor]:
 
     A copy without autograd, written gate block by gate block: one copy of the weights where
     concatenating, reordering and transposing made three (each block's transpose made
-    contiguous first, torch's blocked 2-D transpose: 25 against 50 ms for a 4096 x 2560 cell
-    on 2 cores, which a generation call without prebuilt cells pays per cell).
+    contiguous first, torch's blocked 2-D transpose: half the time, which a generation call
+    without prebuilt cells pays per cell).
     """
     hidden, inputs = cell.hidden_size, cell.input_size
     with torch.no_grad():
@@ -148,8 +148,8 @@ class FusedLSTMCell:
 
     ``[W_ih | W_hh]`` with its gate rows in :func:`ifog` order, stored the way the batch size
     it is built for multiplies fastest (:class:`~cospeech.execution.product.FixedProduct`: for one
-    row on an Intel CPU, a matrix-vector product reading the transposed weight, 1.6 ms vs
-    2.2 ms untransposed at 2560 x 4096 on 2 cores; otherwise oneDNN's packed weight). Any batch
+    row on an Intel CPU, a matrix-vector product reading the transposed weight; otherwise
+    oneDNN's packed weight). Any batch
     size works; only the transposed layout splits the context out (:meth:`split_context`).
 
     Args:

@@ -40,7 +40,7 @@ class GateBuffer:
             h: ``(B, H)`` where the new hidden state goes.
             gates: ``(B, 4H)`` pre-activations (overwritten), or None for those in :attr:`all`.
                 A product that cannot write into :attr:`all` hands its own output here rather
-                than copying it (a 40 x 4096 copy is about 50 us).
+                than copying it (a copy a step adds up over thousands of steps).
         """
         sigmoid, i, f, o, g = self.views if gates is None else self.split(gates)
         torch.sigmoid(sigmoid, out=sigmoid)

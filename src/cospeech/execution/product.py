@@ -2,15 +2,14 @@
 
 The decoder's cells multiply a few rows (the batch) by a large weight at every step, thousands
 of times per sequence with the same weight. The fastest CPU kernel depends on the row count
-(measured on 2 cores, 16 x 2560 by 2560 x 4096, fp32; ``benchmarks/RESULTS.md``):
+(``benchmarks/bench_product.py``; the timings in ``benchmarks/RESULTS.md``):
 
 - one row, on an Intel CPU: MKL's matrix-vector product on the transposed weight (bound by
-  reading it); on other CPUs MKL runs slower kernels, and oneDNN's packed weight is faster
-  (an AVX2 AMD EPYC: a 30-s clip at batch one generated 1.14x faster, best of eight);
-- several rows on a CPU with oneDNN: its linear on a weight packed once into its blocked
-  layout, 1.2-1.3x faster than MKL's best layout at 16 to 40 rows, with the same fp32
-  arithmetic. PyTorch exposes that kernel only as the ``torch.ops.mkldnn`` operators its
-  compiler uses, not as a public function, hence the probe below and the fallback;
+  reading it); on other CPUs MKL runs slower kernels, and oneDNN's packed weight is faster;
+- several rows on a CPU with oneDNN: its linear on a weight packed once into its blocked layout,
+  faster than MKL's best layout at 16 to 40 rows, with the same fp32 arithmetic. PyTorch exposes
+  that kernel only as the ``torch.ops.mkldnn`` operators its compiler uses, not as a public
+  function, hence the probe below and the fallback;
 - otherwise (GPUs, or no oneDNN): the weights as the left operand, ``(W x^T)^T``, MKL's faster
   layout for a few rows on the CPU and as good as any on a GPU.
 """
@@ -29,8 +28,8 @@ __all__ = ["KINDS", "FixedProduct", "LinearRun", "intel_cpu", "linear_run", "one
 
 KINDS = ("transposed", "left", "onednn")
 
-# Below this many weights oneDNN's fixed cost outweighs its kernel: 40 rows by 256 x 256 took
-# 41 us packed, 31 us transposed (hot caches, 2 cores); 40 by 4096 x 2560 ran 1.44x faster packed.
+# Below this many weights oneDNN's fixed cost outweighs its kernel (benchmarks/RESULTS.md,
+# "Measurements behind the code").
 _SMALL = 1 << 20
 
 
@@ -177,8 +176,8 @@ def linear_run(layer: nn.Module, rows: int) -> LinearRun:
     million weights, transposed at any row count: it writes straight into the buffer, and
     oneDNN's fixed cost outweighs its kernel there); any other layer (an int8 one, a subclass)
     is called as it is. For the decoder's small layers at batch one, the prenet's two and the
-    projection, that took some 25 us off a step of about 1.4 ms (a 60-s clip on 2 cores; their
-    weights are out of the cores' caches by then, after the cells' 55 MB).
+    projection, that takes a little off every step (their weights are out of the cores' caches
+    by then, after the cells').
     """
     if type(layer) is not nn.Linear or not layer.weight.is_floating_point():
         return _ModuleRun(layer)

@@ -36,10 +36,10 @@ QUANTIZATIONS = ("int8",)
 MIN_WEIGHTS = 1 << 19
 """Fewest weights of a linear layer that ``quantize`` makes int8.
 
-Quantising the input and calling the int8 kernel cost a fixed 20 us or so per call, more than a
-small fp32 product takes: at batch one on 2 cores (Intel Xeon), 256 x 256 took 20 us in int8
-against 10 in fp32, 512 x 512 22 against 17, 1024 x 1024 26 against 57. The preset's prenet
-took 46 us in int8 against 23 in fp32, its projection 21 against 12.
+Quantising the input and calling the int8 kernel cost a fixed time per call, more than a
+small fp32 product takes; from about this size int8 is faster (the timings:
+``benchmarks/RESULTS.md``, "Measurements behind the code"). The preset's prenet and projection
+are smaller, and stay fp32.
 """
 
 M = TypeVar("M", bound=nn.Module)
@@ -62,8 +62,8 @@ class Int8Linear(nnqd.Linear):
     """``torch.ao``'s dynamically quantised linear layer, its kernel called directly.
 
     The parent's ``forward`` resolves the ``quantized::linear_dynamic`` overload in Python and
-    converts the result with ``.to`` at every call: at batch one about 10 us of a prenet layer's
-    17, and 9000 calls in a 60-s clip's generation. This calls the resolved overload: the same
+    converts the result with ``.to`` at every call: at batch one most of a small layer's time,
+    thousands of calls a clip. This calls the resolved overload: the same
     kernel with the same arguments, so the same outputs bit for bit. Inputs other than fp32,
     and the parent's other configurations, take the parent's path.
     """
@@ -130,8 +130,8 @@ class Int8LSTMCell(nn.Module):
     def split_context(self, start: int, stop: int) -> _Int8ContextSplit:
         """Its weight without input columns ``start:stop`` (:mod:`~.context_split`).
 
-        Built once per column range and kept (repacking the weight takes about 0.1 s at the
-        preset's size): the int8 weights never change.
+        Built once per column range and kept (repacking the weight is slow at the preset's
+        size): the int8 weights never change.
         """
         if (start, stop) not in self._splits:
             self._splits[start, stop] = _Int8ContextSplit(self.gates, start, stop)

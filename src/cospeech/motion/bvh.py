@@ -1,8 +1,9 @@
 """BVH reading and writing.
 
 Written here rather than taken from a library: the BVH readers on PyPI (pymo, bvh, bvhio) build
-one Python object per joint per frame or a pandas frame per file, which is 10-100x slower than
-parsing the frame block as one numeric buffer, and none reports errors by line. The hierarchy is
+one Python object per joint per frame or a pandas frame per file, many times slower than
+parsing the frame block as one numeric buffer (``benchmarks/bench_bvh.py``), and none reports
+errors by line. The hierarchy is
 parsed line by line (it is small); the frame block is checked and parsed with vectorised numpy
 (:mod:`cospeech.motion.numbers`).
 

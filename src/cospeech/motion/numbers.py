@@ -1,7 +1,7 @@
 """Fast, exact parsing of whitespace-separated decimal numbers (the frame block of a BVH file).
 
-numpy's text parser turns about 4 MB of numbers into floats per 100 ms here, while it parses
-integers about 7x faster. So each value ``[+-]digits[.digits][e[+-]digits]`` is split into its
+numpy's text parser parses integers several times faster than floats
+(``benchmarks/bench_bvh.py``). So each value ``[+-]digits[.digits][e[+-]digits]`` is split into its
 digits, read as one int64 ``M``, and a power-of-ten scale ``q``, and computed as ``M / 10**q``
 (or ``M * 10**-q``). While ``M < 2**53`` and ``|q| <= 22`` both operands are exact doubles and
 the one division is correctly rounded, so the result is bit-identical to parsing the text

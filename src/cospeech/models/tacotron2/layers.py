@@ -1,8 +1,9 @@
 """Tacotron2 for gestures, in pure torch and channels-last: encoder, decoder, postnet.
 
-The same network as the seed's (the preset's table on the docs' "The preset and the seed" page) with every size a constructor argument.
-The decoder's state is a value passed into and out of each step; no tensors are kept on
-``self`` but parameters. One output frame per input frame; no stop token.
+The same network as the seed's (the preset's table on the docs' "The preset and the seed"
+page) with every size a constructor argument. The decoder's state is a value passed into and out
+of each step; no tensors are kept on ``self`` but parameters. One output frame per input frame;
+no stop token.
 """
 
 from __future__ import annotations
@@ -39,9 +40,9 @@ class ConvBlock(nn.Module):
 
     In eval mode both run on the ``(B, C, 1, T)`` view of the input, in its memory layout: the
     stacks hand over transposed ``(B, T, C)`` tensors, channels-last in memory, and there
-    oneDNN's channels-last 2-D kernel took 94 ms where ``Conv1d``, which first copies such an
-    input to ``(B, C, T)``, took 130 (40 x 300 frames, 512 channels, kernel 5, 2 cores; 15
-    against 20 ms for one clip of 1800 frames). The result equals ``Conv1d``'s to rounding
+    oneDNN's channels-last 2-D kernel is faster than ``Conv1d``, which first copies such an
+    input to ``(B, C, T)`` (the timings: ``benchmarks/RESULTS.md``, "Measurements behind the
+    code"). The result equals ``Conv1d``'s to rounding
     (about 1e-6 relative). Training keeps ``Conv1d``'s layout: its dropout masks, drawn in
     memory order, are then the seed's.
     """
@@ -410,9 +411,9 @@ class Decoder(nn.Module):
             generator: Random source for prenet dropout and scheduled sampling.
             keep_alignments: Return the ``(B, T, T)`` attention weights.
             cells: Without autograd, the cells to run, from :meth:`inference_cells` (default:
-                built for this call). Building them copies the cells' weights (about 45 ms at
-                the preset's size on 2 cores), so callers generating many short clips build
-                them once; they are a copy: rebuild after the weights change.
+                built for this call). Building them copies the cells' weights (a good part of
+                a short clip's time), so callers generating many short clips build them once;
+                they are a copy: rebuild after the weights change.
 
         Returns:
             ``(outputs (B, T, out_dim), alignments (B, T, T) or None)``.

@@ -101,7 +101,7 @@ class SlidingWindowRun:
         values = self.memory[:, first : first + width]
         if context.is_contiguous():
             torch.bmm(weights[:, None], values, out=context[:, None])
-        else:  # into a strided row bmm loops over the batch: 2x slower at 40 items
+        else:  # into a strided row bmm loops over the batch (slower: a copy is cheaper)
             context.copy_(torch.bmm(weights[:, None], values, out=self.context[:, None])[:, 0])
         if self.previous is not None:
             self.weights[:, self.previous[0] : self.previous[0] + self.previous[1]] = 0

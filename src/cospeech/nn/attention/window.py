@@ -55,7 +55,8 @@ class StepWindow(NamedTuple):
     def read(self, source: WindowSource) -> Tensor:
         """``(B, width, F)``: the window's frames of ``source``."""
         # index_select on the flattened batch: several times faster than a gather with an
-        # index expanded over the feature dimension (8 vs 50 us at 61 x 512).
+        # index expanded over the feature dimension (benchmarks/RESULTS.md, "Measurements
+        # behind the code").
         return source(self.rows).view(*self.frames.shape, -1)
 
     def spread(self, window_weights: Tensor, max_len: int) -> Tensor:
