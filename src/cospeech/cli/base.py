@@ -6,7 +6,7 @@ import argparse
 import warnings
 from typing import TYPE_CHECKING, Any, NoReturn, TypeAlias
 
-from cospeech.errors import GenerationOptionError, UsageError
+from cospeech.errors import ConfigError, GenerationOptionError, UsageError
 from cospeech.options import count
 
 __all__ = [
@@ -15,7 +15,9 @@ __all__ = [
     "add_family_options",
     "add_speaker_options",
     "check_speakers",
+    "device",
     "family_options",
+    "load_generator",
     "option_usage",
     "speaker_note",
 ]
@@ -30,6 +32,10 @@ class CommandParser(argparse.ArgumentParser):
 
 
 if TYPE_CHECKING:  # what a command module's add_parser takes
+    import torch
+
+    from cospeech.generate import Generator
+
     Subparsers: TypeAlias = argparse._SubParsersAction[CommandParser]
 else:
     Subparsers = argparse._SubParsersAction
@@ -133,3 +139,32 @@ def speaker_note(args: argparse.Namespace) -> str:
     if args.speaker is None:
         return "no speaker given (speaker features zero)"
     return f"speaker index {args.speaker} (metadata id {args.speaker + 1})"
+
+
+def device(args: argparse.Namespace) -> torch.device:
+    """``--device`` as a torch device this machine has, else a usage error naming it."""
+    from cospeech.generate import torch_device
+
+    try:
+        return torch_device(args.device)
+    except ConfigError as exc:
+        raise UsageError(f"--{exc}") from exc
+
+
+def load_generator(args: argparse.Namespace, on: torch.device, **options: Any) -> Generator:
+    """The checkpoint's generator, with the family options the line gives and its speakers checked.
+
+    Raises:
+        UsageError: The family does not take an option given (named by its flag), or the
+            speaker is not one the checkpoint knows.
+    """
+    from cospeech.generate import Generator
+
+    try:
+        generator = Generator.from_checkpoint(
+            args.checkpoint, device=on, options=family_options(args), **options
+        )
+    except GenerationOptionError as exc:
+        raise option_usage(exc) from exc
+    check_speakers(args, generator.n_speakers)
+    return generator

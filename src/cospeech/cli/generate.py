@@ -11,12 +11,11 @@ from cospeech.cli.base import (
     Subparsers,
     add_family_options,
     add_speaker_options,
-    check_speakers,
-    family_options,
-    option_usage,
+    device,
+    load_generator,
     speaker_note,
 )
-from cospeech.errors import ConfigError, GenerationOptionError, InputFileError, UsageError
+from cospeech.errors import ConfigError, InputFileError
 from cospeech.options import SEED, count, output_file, output_folder, real
 
 if TYPE_CHECKING:  # the command imports its heavy parts only when it runs them
@@ -34,7 +33,7 @@ def add_parser(sub: Subparsers) -> None:
         "carries everything needed (features, statistics, representation, skeleton). One clip: "
         "--wav a.wav [--tsv a.tsv] [--speaker-id N] -o a.bvh. Many, batched: --wav DIR [--tsv DIR] "
         "-o OUTDIR, or --data ROOT --split tst -o OUTDIR (GENEA 2022 or 2023 layout, speakers "
-        "from its metadata). Models with interlocutor features (genea2023_dyadic) also take the "
+        "from its metadata, or a plain folder of name.wav files). Models with interlocutor features (genea2023_dyadic) also take the "
         "other party's --interlocutor-wav/-tsv/-bvh (files, or folders with the same stems). "
         "Files already in OUTDIR are skipped, so a rerun finishes an interrupted run.",
     )
@@ -48,7 +47,7 @@ def add_parser(sub: Subparsers) -> None:
     who = p.add_mutually_exclusive_group()
     who.add_argument("--interlocutor-speaker", type=count(0), help="its zero-based speaker index")
     who.add_argument("--interlocutor-speaker-id", type=count(1), help="its metadata id, from 1")
-    p.add_argument("--data", help="a GENEA 2022- or 2023-layout dataset root instead of --wav")
+    p.add_argument("--data", help="a dataset root (GENEA 2022 or 2023 layout, or a plain folder) instead of --wav")
     p.add_argument("--split", default="tst", help="its split (default: %(default)s)")
     p.add_argument("-o", "--out", required=True, help="output .bvh file, or folder")
     p.add_argument("--word-vectors", help="the .vec/.bin file, if the checkpoint only names it")
@@ -84,13 +83,9 @@ def add_parser(sub: Subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Runs ``cospeech generate``; returns the exit status."""
     from cospeech.checkpoint import local_path
-    from cospeech.generate import Generator, torch_device
 
     local_path(args.checkpoint, "--checkpoint")  # a URL is refused before anything is read
-    try:
-        device = torch_device(args.device)
-    except ConfigError as exc:
-        raise UsageError(f"--{exc}") from exc
+    on = device(args)
     for option in ("speaker", "interlocutor_speaker"):  # metadata ids (from 1) to indices
         given = getattr(args, f"{option}_id")
         if given is not None:
@@ -102,22 +97,17 @@ def run(args: argparse.Namespace) -> int:
         output_folder(out, "-o/--out")
     else:
         output_file(out, "-o/--out")
-    try:
-        generator = Generator.from_checkpoint(
-            args.checkpoint,
-            word_vectors=args.word_vectors,
-            device=device,
-            batch_size=args.batch_size,
-            prenet_dropout=False if args.no_dropout else None,
-            seed=args.seed,
-            **({"smoothing": None} if args.no_smoothing else {}),  # else the checkpoint's
-            quantize=args.quantize,
-            options=family_options(args),
-            output_fps=args.fps,
-        )
-    except GenerationOptionError as exc:
-        raise option_usage(exc) from exc
-    check_speakers(args, generator.n_speakers)
+    generator = load_generator(
+        args,
+        on,
+        word_vectors=args.word_vectors,
+        batch_size=args.batch_size,
+        prenet_dropout=False if args.no_dropout else None,
+        seed=args.seed,
+        **({"smoothing": None} if args.no_smoothing else {}),  # else the checkpoint's
+        quantize=args.quantize,
+        output_fps=args.fps,
+    )
     who = speaker_note(args)
     if folder:
         written = generator.generate_to_folder(items, out, progress=not args.quiet)

@@ -12,15 +12,12 @@ from cospeech.cli.base import (
     Subparsers,
     add_family_options,
     add_speaker_options,
-    check_speakers,
-    family_options,
-    option_usage,
+    device,
+    load_generator,
     speaker_note,
 )
 from cospeech.errors import (
-    ConfigError,
     CospeechError,
-    GenerationOptionError,
     OutputError,
     Terminated,
     UsageError,
@@ -80,7 +77,6 @@ def run(args: argparse.Namespace) -> int:
     """Runs ``cospeech stream``; returns the exit status."""
     from cospeech.checkpoint import local_path
     from cospeech.data.clip import audio_frame_count, load_audio
-    from cospeech.generate import Generator, torch_device
     from cospeech.motion.bvh_stream import BVHStreamWriter
     from cospeech.stream import paced_chunks, pcm_chunks
 
@@ -91,18 +87,9 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--realtime paces a --wav file; standard input comes at its own pace")
     if args.rate is not None and args.wav is not None:
         raise UsageError("--rate is standard input's sample rate; a --wav file names its own")
-    try:
-        device = torch_device(args.device)
-    except ConfigError as exc:
-        raise UsageError(f"--{exc}") from exc
+    on = device(args)
     out = None if args.out in (None, "-") else output_file(args.out, "-o/--out")
-    try:
-        generator = Generator.from_checkpoint(
-            args.checkpoint, device=device, options=family_options(args)
-        )
-    except GenerationOptionError as exc:
-        raise option_usage(exc) from exc
-    check_speakers(args, generator.n_speakers)
+    generator = load_generator(args, on)
     rate = generator.sample_rate
     if args.wav is None and args.rate is not None and args.rate != rate:
         raise UsageError(

@@ -4,6 +4,7 @@
   motion statistics, smoothing and rates of a checkpoint, read and checked once.
 - :class:`MotionCodec`: clip -> normalised features, network values -> :class:`Motion`
   (unnormalised, checked finite, smoothed, decoded, resampled), for every backend.
+- :class:`CodecBackend`: what every backend shows of its codec (parts, rates, the steps).
 - :class:`GenerationInput`, :func:`speech_inputs` and :func:`dataset_inputs`: what generation
   is asked for (files, folders by stem, a dataset's split).
 
@@ -12,11 +13,13 @@ The backends build on it: :class:`~cospeech.generate.Generator` (PyTorch, batche
 and :class:`~cospeech.onnx.OnnxGenerator` (ONNX Runtime). Nothing here imports Lightning.
 """
 
+from cospeech.inference.backend import CodecBackend
 from cospeech.inference.checkpoint import InferenceCheckpoint
 from cospeech.inference.codec import MotionCodec, decode_output
 from cospeech.inference.inputs import GenerationInput, Interlocutor, dataset_inputs, speech_inputs
 
 __all__ = [
+    "CodecBackend",
     "GenerationInput",
     "InferenceCheckpoint",
     "Interlocutor",

@@ -18,16 +18,15 @@ from numpy.typing import NDArray
 
 from cospeech.data.clip import Clip
 from cospeech.errors import CheckpointError, ConfigError
-from cospeech.features.pipeline import FeaturePipeline, FeatureStats
-from cospeech.inference import GenerationInput, MotionCodec
-from cospeech.motion import Motion, MotionRepresentation
+from cospeech.inference import CodecBackend, GenerationInput, MotionCodec
+from cospeech.motion import Motion
 
 __all__ = ["OnnxGenerator"]
 
 Path_ = str | PathLike[str]
 
 
-class OnnxGenerator:
+class OnnxGenerator(CodecBackend):
     """Generates motion with an exported Tacotron2-family model in ONNX Runtime.
 
     Args:
@@ -88,8 +87,6 @@ class OnnxGenerator:
         }
         given = meta["smoothing"] if smoothing == "model" else smoothing
         self.codec = self._codec(meta, arrays, meta_path, given)
-        self.sample_rate = self.codec.sample_rate
-        self.fps = self.codec.fps
         prenet = meta["prenet"]
         self.dropout = prenet["inference_dropout"] if prenet_dropout is None else prenet_dropout
         self.seed = seed
@@ -124,30 +121,6 @@ class OnnxGenerator:
             sample_rate=int(meta["sample_rate"]),
             fps=float(meta["fps"]),
         )
-
-    @property
-    def pipeline(self) -> FeaturePipeline:
-        """The feature pipeline of the exported model."""
-        return self.codec.pipeline
-
-    @property
-    def stats(self) -> FeatureStats:
-        """The training set's feature statistics."""
-        return self.codec.stats
-
-    @property
-    def representation(self) -> MotionRepresentation:
-        """The exported model's representation (its skeleton is the output's)."""
-        return self.codec.representation
-
-    @property
-    def smoothing(self) -> tuple[int, int] | None:
-        """Savitzky-Golay ``(window, order)`` of the output, or None."""
-        return self.codec.smoothing
-
-    def features(self, clip: Clip) -> NDArray[np.float32]:
-        """``(frames, in_dim)`` normalised input features of a clip."""
-        return self.codec.features(clip)
 
     def generate(
         self, wav: Path_ | Clip, tsv: Path_ | None = None, speaker: int | None = None
