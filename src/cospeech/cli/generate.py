@@ -34,8 +34,9 @@ def add_parser(sub: Subparsers) -> None:
         "--wav a.wav [--tsv a.tsv] [--speaker-id N] -o a.bvh. Many, batched: --wav DIR [--tsv DIR] "
         "-o OUTDIR, or --data ROOT --split tst -o OUTDIR (GENEA 2022 or 2023 layout, speakers "
         "from its metadata, or a plain folder of name.wav files). Models with interlocutor "
-        "features (genea2023_dyadic) also take the other party's --interlocutor-wav/-tsv/-bvh (files, or folders with the same stems). "
-        "Files already in OUTDIR are skipped, so a rerun finishes an interrupted run.",
+        "features (genea2023_dyadic) also take the other party's --interlocutor-wav/-tsv/-bvh "
+        "(files, or folders with the same stems). Files already in OUTDIR are skipped, so a "
+        "rerun finishes an interrupted run.",
     )
     p.add_argument("--checkpoint", required=True, help="the .ckpt file")
     p.add_argument("--wav", help="speech audio file, or a folder of .wav files")
@@ -48,7 +49,7 @@ def add_parser(sub: Subparsers) -> None:
     who.add_argument("--interlocutor-speaker", type=count(0), help="its zero-based speaker index")
     who.add_argument("--interlocutor-speaker-id", type=count(1), help="its metadata id, from 1")
     p.add_argument(
-        "--data", help="a dataset root (GENEA 2022 or 2023 layout, or a plain folder) instead of --wav"
+        "--data", help="a dataset root (GENEA 2022 or 2023 layout, or a plain folder), not --wav"
     )
     p.add_argument("--split", default="tst", help="its split (default: %(default)s)")
     p.add_argument("-o", "--out", required=True, help="output .bvh file, or folder")
