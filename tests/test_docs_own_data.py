@@ -144,3 +144,22 @@ def test_a_genea_recipe_refuses_the_capture_in_one_line(ran):
     assert line.startswith("cospeech fit: error: my_capture/trn/take01.bvh: ")
     assert "no joint 'b_l_foot'" in line and "--config own_skeleton" in line
     assert not (folder / "runs" / "no").exists()  # a fit that failed leaves no run folder
+
+
+def test_a_capture_without_motion_to_train_on_is_refused_by_split(ran):
+    folder = ran[0]
+    speech = folder / "speech_only" / "trn"
+    speech.mkdir(parents=True)
+    for wav in (folder / "my_capture" / "trn").glob("*.wav"):
+        (speech / wav.name).write_bytes(wav.read_bytes())
+    command = (
+        "cospeech fit --config tiny --config own_skeleton --data.root speech_only "
+        "--trainer.max_steps 3 --trainer.default_root_dir runs/speech"
+    )
+    done = subprocess.run(
+        ["bash", "-c", command], cwd=folder, env=_env(), capture_output=True, text=True
+    )
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    line = done.stderr.strip().splitlines()[-1]
+    assert "speech_only has no motion (no .bvh beside its .wav files)" in line, line
+    assert not (folder / "runs" / "speech").exists()  # nor any folder of the failed run

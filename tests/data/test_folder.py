@@ -101,3 +101,32 @@ def test_preprocess_exits_1_when_no_clip_made_it(tmp_path):
     assert done.returncode == 1 and "Traceback" not in done.stderr
     assert "trn/only: audio is 3.00 s but motion 1.00 s" in done.stdout
     assert "cospeech preprocess: no clip made it into the cache" in done.stderr
+
+
+def test_a_training_split_without_motion_is_a_problem(tmp_path):
+    root = tmp_path / "speech_only"
+    root.mkdir()
+    _clip(root, "a", 0, None)
+    summary = preprocess(root, tmp_path / "c", recipe="tiny_realtime", workers=0, progress=False)
+    assert summary.problems == [
+        "trn: no clip has motion (no .bvh beside its .wav files); training on this split needs "
+        "motion"
+    ]
+
+
+def test_a_representation_that_does_not_fit_leaves_no_cache_and_says_what_to_do(folder, tmp_path):
+    from cospeech.errors import ConfigError
+
+    genea = load_config("tiny_realtime", overrides=["data.representation.init_args.joints=[Hips]"])
+    with pytest.raises(ConfigError, match=r"no joint 'Hips'.*add `--config own_skeleton`"):
+        preprocess(folder, tmp_path / "c1", recipe=genea, workers=0, progress=False)
+    assert not (tmp_path / "c1").exists()
+    own = load_config(
+        "tiny_realtime",
+        "own_skeleton",
+        overrides=["data.representation.init_args.joints=[b_Sholder*]"],
+    )
+    # With the overlay on the line, the names are what is wrong: it lists the skeleton's.
+    with pytest.raises(ConfigError, match=r"case-sensitive; this skeleton's joints: body_world"):
+        preprocess(folder, tmp_path / "c2", recipe=own, workers=0, progress=False)
+    assert not (tmp_path / "c2").exists()

@@ -397,9 +397,6 @@ def preprocess(
     n_speakers = speaker_counts[0] if speaker_counts else None
     dataset = open_dataset(root, n_speakers)
     cache = Path(cache)
-    cache.mkdir(parents=True, exist_ok=True)
-    for stale in cache.rglob(TEMPORARY_GLOB):  # left by a killed run
-        stale.unlink(missing_ok=True)
     fps = float(spec["fps"])
     summary = PreprocessSummary(fps=fps)
     entries: list[ClipEntry] = []
@@ -428,6 +425,17 @@ def preprocess(
         assert with_motion[0].bvh is not None
         _WORKER["representation"] = fit_representation(spec["representation"], with_motion[0].bvh)
         rep_state = _WORKER["representation"].state_dict()
+    listed = {e.split for e in entries}
+    for split in train_splits:
+        if split in listed and not any(e.bvh is not None for e in entries if e.split == split):
+            summary.problems.append(
+                f"{split}: no clip has motion (no .bvh beside its .wav files); training on this "
+                "split needs motion"
+            )
+    # Made only now: a recipe that does not fit the data leaves no cache folder behind.
+    cache.mkdir(parents=True, exist_ok=True)
+    for stale in cache.rglob(TEMPORARY_GLOB):  # left by a killed run
+        stale.unlink(missing_ok=True)
 
     todo = []
     outdated = 0

@@ -287,7 +287,11 @@ class GestureDataModule(lightning.LightningDataModule):
         """Per-channel mean and std (+ 1e-5) of the training clips' motion."""
         motions = [c.motion for c in self._split_clips(self.train_splits) if c.motion is not None]
         if not motions:
-            raise ConfigError(f"{self.cache}: no training motion for motion statistics")
+            splits = ", ".join(self.train_splits)
+            raise ConfigError(
+                f"{self.cache}: the training split(s) {splits} have no motion (no .bvh beside "
+                "their .wav files in the dataset); training needs motion"
+            )
         data = np.concatenate(motions).astype(np.float64)
         return data.mean(axis=0), data.std(axis=0) + 1e-5
 

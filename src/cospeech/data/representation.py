@@ -29,10 +29,25 @@ def fit_representation(spec: Any, bvh: str | PathLike[str]) -> MotionRepresentat
         representation.fit(motion)
     except MotionError as exc:
         sk = motion.skeleton
+        if _for_any_skeleton(spec):  # the overlay is there: the names given are what is wrong
+            shown = ", ".join(sk.names[:12]) + (", ..." if sk.n_joints > 12 else "")
+            hint = f"Joint names and patterns are case-sensitive; this skeleton's joints: {shown}"
+        else:
+            hint = (
+                f"For a skeleton of your own add `--config {OWN_SKELETON}` (every joint but "
+                "fingers and end joints, the root from the hierarchy, the network's sizes from "
+                "the data; see 'Your own data' in the docs)"
+            )
         raise ConfigError(
             f"{bvh}: the recipe's data.representation does not fit this skeleton ({sk.n_joints} "
-            f"joints, root {sk.names[0]!r}): {exc}. For a skeleton of your own add `--config "
-            f"{OWN_SKELETON}` (every joint but fingers and end joints, the root from the "
-            "hierarchy, the network's sizes from the data; see 'Your own data' in the docs)"
+            f"joints, root {sk.names[0]!r}): {exc}. {hint}"
         ) from exc
     return representation
+
+
+def _for_any_skeleton(spec: Any) -> bool:
+    """Whether a representation spec is set up for any skeleton (as the overlay sets it)."""
+    init_args = spec.get("init_args") if isinstance(spec, dict) else None
+    if not isinstance(init_args, dict):
+        return False
+    return init_args.get("root") == "auto" or bool(init_args.get("exclude"))

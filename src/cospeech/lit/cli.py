@@ -124,16 +124,21 @@ class GestureCLI(LightningCLI):
     def _run_subcommand(self, subcommand: str) -> None:
         """Runs it; a fit that fails before its first step leaves no run folder behind."""
         folder = _log_folder(self.trainer) if subcommand == "fit" else None
-        fresh = [p for p in (folder, folder.parent if folder else None) if p and not p.exists()]
+        # The run's folder and the ones above it up to the root dir, those not there before.
+        above = [] if folder is None else [folder, *folder.parents]
+        root = Path(self.trainer.default_root_dir).resolve()
+        chain = [p for p in above if p.resolve() == root or root in p.resolve().parents]
+        fresh = [p for p in chain if not p.exists()]
         try:
             super()._run_subcommand(subcommand)
         except BaseException:
             # Only what this run made, and only while it holds nothing worth keeping.
-            kept = folder is None or not fresh or self.trainer.global_step > 0
+            kept = folder is None or folder not in fresh or self.trainer.global_step > 0
             if folder is not None and not kept and not any(folder.rglob("*.ckpt")):
                 shutil.rmtree(folder, ignore_errors=True)
-                if len(fresh) == 2 and fresh[1].is_dir() and not any(fresh[1].iterdir()):
-                    fresh[1].rmdir()
+                for made in fresh[1:]:  # from the innermost up, each only if now empty
+                    if made.is_dir() and not any(made.iterdir()):
+                        made.rmdir()
             raise
 
     def _parse_ckpt_path(self) -> None:
@@ -231,8 +236,8 @@ def sizes_from_data(config: Namespace, quiet: bool = False) -> dict[str, int]:
         raise UsageError(str(exc)) from exc
     if "out_dim" in missing and layout.out_dim is None:
         raise UsageError(
-            "model.network.init_args.out_dim is null, and the data has no motion to take it "
-            "from; give data.root with motion, or a number"
+            f"model.network.init_args.out_dim is null, and {layout.source} has no motion (no "
+            ".bvh beside its .wav files) to take it from; give data.root with motion, or a number"
         )
     sizes = {key: getattr(layout, key) for key in missing}
     for key, value in sizes.items():
