@@ -102,13 +102,11 @@ def family_options(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
-def _flag(option: str) -> str:
-    return "--" + option.replace("_", "-")  # as GenerationOption.flag
-
-
 def option_usage(exc: GenerationOptionError) -> UsageError:
     """A generation option the checkpoint's family refuses, named by its flag."""
-    flag = "--no-dropout" if exc.option == "prenet_dropout" else _flag(exc.option)
+    from cospeech.models import GenerationOption
+
+    flag = "--no-dropout" if exc.option == "prenet_dropout" else GenerationOption(exc.option).flag
     message = str(exc).removeprefix(f"{exc.option}: ")  # the flag names it already
     return UsageError(f"{flag}: {message}")
 

@@ -9,7 +9,7 @@ import torch
 
 from cospeech.config import instantiate
 from cospeech.data.clip import Clip
-from cospeech.data.synthetic import SyntheticSpeaker, synthesize_clip, synthesize_dyadic
+from cospeech.data.synthetic import SyntheticSpeaker, synthesize_dyadic
 from cospeech.data.transcript import parse_transcript
 from cospeech.motion import Motion, genea_skeleton, smooth_random_motion
 from cospeech.parts import Part, part_spec
@@ -80,12 +80,6 @@ def sample_clip(seconds: float = 2.0, seed: int = 0) -> Clip:
     )
     other = Clip(other_audio, 44100, _words(other_rows), 2, other_motion, "interlocutor")
     return Clip(audio, 44100, _words(rows), 1, motion, "sample", interlocutor=other)
-
-
-def sample_speech(seconds: float = 2.0, seed: int = 0) -> Clip:
-    """A synthetic clip of speech alone: no transcript, speaker or motion."""
-    audio, _, _ = synthesize_clip(seconds, SyntheticSpeaker.make(0, 3), seed)
-    return Clip(audio, 44100, name="speech")
 
 
 def sample_motion(frames: int = 60, seed: int = 0) -> Motion:
