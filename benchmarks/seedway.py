@@ -19,8 +19,12 @@ from torch import Tensor
 from cospeech.execution.deferred import DeferredLSTMCell
 from cospeech.execution.fused import CellRun
 from cospeech.models import Tacotron2Gesture
+from cospeech.models.tacotron2.attention import (
+    AttentionState,
+    ContentAttention,
+    LocalityConstrainedAttention,
+)
 from cospeech.models.tacotron2.layers import Conv1dBlock, Decoder, Encoder, Postnet
-from cospeech.nn.attention import AttentionState, ContentAttention, LocalityConstrainedAttention
 
 Output = TypeVar("Output")
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from cospeech.nn.attention import ATTENTIONS, LocationSensitiveAttention
+from cospeech.models.tacotron2.attention import ATTENTIONS, LocationSensitiveAttention
 
 
 @ATTENTIONS.register("wide_location")

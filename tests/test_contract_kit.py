@@ -17,9 +17,9 @@ from cospeech.features import FEATURES
 from cospeech.features.speaker import SpeakerExtractor
 from cospeech.losses import LOSSES, PoseMSELoss, WeightedSum
 from cospeech.models import NETWORKS, GestureNetwork, GestureOutput
+from cospeech.models.tacotron2.attention import ATTENTIONS, ContentAttention
 from cospeech.motion import REPRESENTATIONS
 from cospeech.motion.representations.rotation import EulerRepresentation
-from cospeech.nn.attention import ATTENTIONS, ContentAttention
 from cospeech.testing import ContractError, check_part
 
 

@@ -149,7 +149,10 @@ def test_print_config_resolves_a_packaged_recipe(capsys):
         main(["fit", "--config", "tiny", "--print_config"])
     assert exit_.value.code == 0
     out = capsys.readouterr().out
-    assert "cospeech.nn.attention.LocalityConstrainedAttention" in out and "max_steps: 600" in out
+    assert (
+        "cospeech.models.tacotron2.attention.LocalityConstrainedAttention" in out
+        and "max_steps: 600" in out
+    )
 
 
 def test_a_mismatched_network_is_refused_by_name(cache, tmp_path, capsys):

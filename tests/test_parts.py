@@ -11,8 +11,8 @@ from cospeech.features.pipeline import FeaturePipeline, build_extractor
 from cospeech.losses import LOSSES
 from cospeech.models import NETWORKS, build_network
 from cospeech.models.flow import SOLVERS
+from cospeech.models.tacotron2.attention import ATTENTIONS
 from cospeech.motion import REPRESENTATIONS
-from cospeech.nn.attention import ATTENTIONS
 from cospeech.parts import part_spec, plain
 
 JOINTS = {"joints": ["b_root", "b_spine0"], "root": "body_world"}

@@ -51,7 +51,7 @@ DATA = ["--data.root", "corpus", "--data.word_vectors", "corpus/vectors.vec"]
 def test_an_unregistered_part_trains_and_its_checkpoint_says_what_to_do(shell):
     root, env = shell
     (root / "unregistered.py").write_text(
-        "from cospeech.nn.attention import ContentAttention\n\n\n"
+        "from cospeech.models.tacotron2.attention import ContentAttention\n\n\n"
         "class PlainAttention(ContentAttention):\n    pass\n"
     )
     # Found in the current folder without --import, as python -m would; announced as such.

@@ -68,7 +68,7 @@ def test_a_second_config_changes_one_part_and_keeps_the_rest(capsys, tmp_path):
     extra.write_text("model:\n  network:\n    attention:\n      class_path: content\n")
     config = printed(capsys, "--config", "tiny", "--config", str(extra))
     assert attention_of(config) == {
-        "class_path": "cospeech.nn.attention.ContentAttention",
+        "class_path": "cospeech.models.tacotron2.attention.ContentAttention",
         "init_args": {"attention_dim": 32},
     }
     network = config["model"]["network"]["init_args"]

@@ -67,7 +67,7 @@ def test_registry_error_is_a_config_error_and_reads_cleanly():
 
 
 def test_registered_only_refuses_imports_but_accepts_registered_paths():
-    from cospeech.nn.attention import ATTENTIONS, LocationSensitiveAttention
+    from cospeech.models.tacotron2.attention import ATTENTIONS, LocationSensitiveAttention
     from cospeech.registry import registered_only
 
     path = f"{LocationSensitiveAttention.__module__}.{LocationSensitiveAttention.__qualname__}"

@@ -6,8 +6,8 @@ from torch import Tensor, nn
 
 from cospeech.execution.deferred import DeferredLSTMCell, DeferredRows
 from cospeech.models import Tacotron2Gesture
+from cospeech.models.tacotron2.attention import LocalityConstrainedAttention
 from cospeech.models.tacotron2.layers import Decoder
-from cospeech.nn.attention import LocalityConstrainedAttention
 
 
 def close(a: Tensor, b: Tensor) -> None:

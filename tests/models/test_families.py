@@ -22,13 +22,13 @@ REMOVED = [
         "fused", "deferred", "teacher_forced", "free_run", "context_split", "gates", "product",
         "quantize", "dropout", "tacotron2", "prenet",
     )),
-    "cospeech.models.tacotron2_gesture", "cospeech.models.reference",
+    "cospeech.models.tacotron2_gesture", "cospeech.models.reference", "cospeech.nn.attention",
 ]  # fmt: skip
 
 
 @pytest.mark.parametrize("old", REMOVED)
 def test_the_old_module_paths_are_gone(old):
-    """0.2 removed the re-export modules (the CHANGELOG lists where each went)."""
+    """0.2 removed the re-export modules and moved the attention package (see the CHANGELOG)."""
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module(old)
 

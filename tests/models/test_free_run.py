@@ -8,9 +8,9 @@ from cospeech.execution.gates import GateBuffer
 from cospeech.execution.product import KINDS, FixedProduct, onednn_available
 from cospeech.execution.quantize import quantize
 from cospeech.models import Tacotron2Gesture
+from cospeech.models.tacotron2.attention import ATTENTIONS, LocalityConstrainedAttention
+from cospeech.models.tacotron2.attention.sliding import SlidingWindowRun
 from cospeech.models.tacotron2.prenet import Prenet
-from cospeech.nn.attention import ATTENTIONS, LocalityConstrainedAttention
-from cospeech.nn.attention.sliding import SlidingWindowRun
 
 ENCODER, ATTENTION_RNN = 16, 32
 

@@ -5,7 +5,10 @@ import torch
 
 from cospeech.errors import ConfigError, GenerationError
 from cospeech.models import FlowGesture, StreamingTacotron2, Tacotron2Gesture
-from cospeech.nn.attention import LocationSensitiveAttention, LookaheadLocalityAttention
+from cospeech.models.tacotron2.attention import (
+    LocationSensitiveAttention,
+    LookaheadLocalityAttention,
+)
 
 IN, OUT = 10, 6
 

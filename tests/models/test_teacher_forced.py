@@ -5,9 +5,9 @@ import torch
 from torch import Tensor
 
 import cospeech.models.tacotron2.layers as tacotron2
+from cospeech.models.tacotron2.attention import ATTENTIONS
 from cospeech.models.tacotron2.layers import Decoder
 from cospeech.models.tacotron2.teacher_forced import teacher_forced
-from cospeech.nn.attention import ATTENTIONS
 
 OUT, MEMORY, ATTENTION_RNN, DECODER_RNN = 6, 10, 16, 12
 

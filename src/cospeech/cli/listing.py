@@ -42,8 +42,8 @@ def _registries() -> dict[str, object]:
     from cospeech.losses import LOSSES
     from cospeech.models import NETWORKS
     from cospeech.models.flow import SOLVERS
+    from cospeech.models.tacotron2.attention import ATTENTIONS
     from cospeech.motion.representations import REPRESENTATIONS
-    from cospeech.nn.attention import ATTENTIONS
 
     return {
         "attention": ATTENTIONS,

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor, nn
 
-from cospeech.nn.attention.base import length_mask
+from cospeech.nn.masks import length_mask
 from cospeech.nn.output import GestureOutput
 from cospeech.parts import Part
 from cospeech.registry import Registry

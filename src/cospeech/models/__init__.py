@@ -10,6 +10,8 @@ from cospeech.models.base import (
     GenerationOption,
     GestureNetwork,
     NetworkStream,
+    OnnxGraph,
+    OnnxGraphs,
     build_network,
 )
 from cospeech.models.flow import FlowGesture, VelocityFlowGesture
@@ -24,6 +26,8 @@ __all__ = [
     "GestureNetwork",
     "GestureOutput",
     "NetworkStream",
+    "OnnxGraph",
+    "OnnxGraphs",
     "StreamingTacotron2",
     "Tacotron2Gesture",
     "VelocityFlowGesture",

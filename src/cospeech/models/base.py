@@ -16,13 +16,13 @@ import inspect
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple
 
 import torch
 from torch import Tensor, nn
 
 from cospeech.config import instantiate, to_container
-from cospeech.errors import ConfigError, GenerationOptionError
+from cospeech.errors import ConfigError, GenerationError, GenerationOptionError
 from cospeech.nn.output import GestureOutput
 from cospeech.parts import Part
 from cospeech.registry import Registry
@@ -35,6 +35,8 @@ __all__ = [
     "GenerationOption",
     "GestureNetwork",
     "NetworkStream",
+    "OnnxGraph",
+    "OnnxGraphs",
     "build_network",
     "data_size",
 ]
@@ -67,6 +69,32 @@ class GenerationOption:
     def flag(self) -> str:
         """The command-line flag: ``--name`` with underscores as hyphens."""
         return "--" + self.name.replace("_", "-")
+
+
+class OnnxGraph(NamedTuple):
+    """One module as ``cospeech export --format onnx`` writes it.
+
+    Attributes:
+        module: The module exported (its ``forward`` takes ``args``).
+        args: Example inputs, batch one.
+        inputs: The graph's input names, one per ``args``.
+        outputs: Its output names.
+        free_time: Whether every input's (and output's) axis 1 is free (frames); otherwise the
+            shapes are the examples'.
+    """
+
+    module: nn.Module
+    args: tuple[Tensor, ...]
+    inputs: list[str]
+    outputs: list[str]
+    free_time: bool
+
+
+class OnnxGraphs(NamedTuple):
+    """A family's exported form: the graphs by file name and what their runtime must know."""
+
+    graphs: dict[str, OnnxGraph]
+    meta: dict[str, Any]
 
 
 def data_size(name: str, value: int | None) -> int:
@@ -189,8 +217,6 @@ class GestureNetwork(Part, nn.Module, ABC):
         Raises:
             GenerationError: The family needs the whole clip (the default).
         """
-        from cospeech.errors import GenerationError
-
         raise GenerationError(
             f"the {self.family()} family cannot stream: it needs the whole clip before its "
             "first pose; the realtime recipe's network (tacotron2_streaming) streams"
@@ -204,6 +230,17 @@ class GestureNetwork(Part, nn.Module, ABC):
         """
         raise GenerationOptionError(
             f"quantize: the {self.family()} family has no quantised form ({mode!r})", "quantize"
+        )
+
+    def onnx_graphs(self) -> OnnxGraphs:
+        """This network as ONNX-exportable modules, for ``cospeech export --format onnx``.
+
+        Raises:
+            GenerationError: The family is not exported (the default).
+        """
+        raise GenerationError(
+            f"export: the {self.family()} network is not exported; ONNX export takes the "
+            "Tacotron2 family with a locality-constrained attention (the preset, realtime)"
         )
 
     @classmethod

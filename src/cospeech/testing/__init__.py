@@ -49,8 +49,8 @@ def check_part(part: Any) -> None:
     from cospeech.features import FeatureExtractor
     from cospeech.losses import LossTerm
     from cospeech.models import GestureNetwork
+    from cospeech.models.tacotron2.attention import Attention
     from cospeech.motion import MotionRepresentation
-    from cospeech.nn.attention import Attention
 
     cls = part if isinstance(part, type) else type(part)
     checks: list[tuple[type, Any]] = [

@@ -1,11 +1,11 @@
-"""The contract of an attention variant (:class:`cospeech.nn.attention.Attention`)."""
+"""The contract of an attention variant (:class:`cospeech.models.tacotron2.attention.Attention`)."""
 
 from __future__ import annotations
 
 import torch
 from torch import Tensor
 
-from cospeech.nn.attention import ATTENTIONS, Attention
+from cospeech.models.tacotron2.attention import ATTENTIONS, Attention
 from cospeech.testing.examples import example, expect, padded, spec_round_trip
 
 __all__ = ["check_attention"]

@@ -10,7 +10,8 @@ from __future__ import annotations
 import torch
 
 from cospeech.losses import LOSSES, VelocityLoss
-from cospeech.nn.attention import ATTENTIONS, ContentAttention, length_mask
+from cospeech.models.tacotron2.attention import ATTENTIONS, ContentAttention
+from cospeech.nn import length_mask
 from my_parts.gru import GRUGesture
 
 __all__ = ["CausalContentAttention", "GRUGesture", "JerkLoss"]

@@ -15,7 +15,7 @@ from torch import Tensor, nn
 
 from cospeech.losses import WeightedSum
 from cospeech.models import NETWORKS, GenerationOption, GestureNetwork, GestureOutput
-from cospeech.nn.attention import length_mask
+from cospeech.nn import length_mask
 from cospeech.options import real
 
 __all__ = ["GRUGesture"]

@@ -28,7 +28,7 @@ from cospeech.errors import ConfigError, GenerationOptionError
 from cospeech.models.base import NETWORKS, GenerationOption, GestureNetwork, data_size
 from cospeech.models.flow.solvers import SOLVERS, ODESolver
 from cospeech.models.flow.transformer import FlowTransformer
-from cospeech.nn.attention.base import length_mask
+from cospeech.nn.masks import length_mask
 from cospeech.nn.output import GestureOutput
 from cospeech.options import check_range, count, real
 

@@ -1,17 +1,17 @@
 """The decoder's free run at inference: every step's tensors allocated once per sequence.
 
-Generation at batch one is bound by the cells' weights streaming through the caches and, for
-the rest, by some fifty small operations per step, each costing about as much in overhead
-(allocating its result, viewing its inputs) as in arithmetic. Here a step makes almost no
-tensors: one row per item holds every cell's input, laid out so that each cell reads a slice of
-it and writes its new hidden state where the next reader expects it; the cells' gates
+Generation at batch one is bound by the cells' weights streaming through the caches and, for the
+rest, by some fifty small operations per step, each costing about as much in overhead (allocating
+its result, viewing its inputs) as in arithmetic. Here a step makes almost no tensors: one row per
+item holds every cell's input, laid out so that each cell reads a slice of it and writes its new
+hidden state where the next reader expects it; the cells' gates
 (:class:`~cospeech.execution.gates.GateBuffer`) and the attention's state
-(:meth:`~cospeech.nn.attention.Attention.inference_run`) live in buffers of their own. Where the
-cells and the attention allow it (batch one, the locality attention), the cells take the
+(:meth:`~cospeech.models.tacotron2.attention.Attention.inference_run`) live in buffers of their own.
+Where the cells and the attention allow it (batch one, the locality attention), the cells take the
 context's share of their gates from the memory's projection instead of their context weights
 (:mod:`cospeech.execution.context_split`). The outputs are
 :meth:`~cospeech.models.tacotron2.layers.Decoder.stepwise`'s, to rounding
-(``tests/execution/test_free_run.py``).
+(``tests/models/test_free_run.py``).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from cospeech.execution.context_split import ContextSplit, Splittable, projected
 from cospeech.execution.fused import InferenceCell
 from cospeech.execution.gates import GateBuffer
 from cospeech.execution.product import linear_run
-from cospeech.nn.attention.run import WeightedRun
+from cospeech.models.tacotron2.attention.run import WeightedRun
 
 if TYPE_CHECKING:
     from cospeech.models.tacotron2.layers import Decoder

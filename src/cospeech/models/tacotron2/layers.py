@@ -19,10 +19,11 @@ from torch import Tensor, nn
 from cospeech.execution.deferred import DeferredLSTMCell
 from cospeech.execution.dropout import dropout
 from cospeech.execution.fused import CellRun, InferenceCell, fused_run
+from cospeech.models.tacotron2.attention.base import Attention, AttentionState
 from cospeech.models.tacotron2.free_run import free_run
 from cospeech.models.tacotron2.prenet import Prenet
 from cospeech.models.tacotron2.teacher_forced import teacher_forced
-from cospeech.nn.attention.base import Attention, AttentionState, length_mask
+from cospeech.nn.masks import length_mask
 
 __all__ = [
     "Conv1dBlock",

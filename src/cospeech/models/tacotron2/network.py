@@ -16,10 +16,12 @@ from cospeech.models.base import (
     GenerationOption,
     GestureNetwork,
     NetworkStream,
+    OnnxGraphs,
     data_size,
 )
+from cospeech.models.tacotron2.attention import ATTENTIONS, Attention, LocalityConstrainedAttention
 from cospeech.models.tacotron2.layers import Decoder, Encoder, Postnet
-from cospeech.nn.attention import ATTENTIONS, Attention, LocalityConstrainedAttention, length_mask
+from cospeech.nn.masks import length_mask
 from cospeech.nn.output import GestureOutput
 from cospeech.parts import part_spec
 
@@ -162,6 +164,12 @@ class Tacotron2Gesture(GestureNetwork):
             f"{getattr(self.decoder.attention, 'ahead', 'any number of')} frames ahead; train "
             "a streaming network (cospeech fit --config realtime: tacotron2_streaming)"
         )
+
+    def onnx_graphs(self) -> OnnxGraphs:
+        """The encoder, one decoder step and the postnet (:mod:`~.onnx_graphs`)."""
+        from cospeech.models.tacotron2.onnx_graphs import onnx_graphs
+
+        return onnx_graphs(self)
 
     def quantized(self, mode: str) -> Tacotron2Gesture:
         """A copy with int8 dynamically quantised decoder layers and cells (CPU)."""

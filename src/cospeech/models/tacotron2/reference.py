@@ -16,9 +16,9 @@ from torch import Tensor
 
 from cospeech.checkpoint import load_torch_file
 from cospeech.errors import CheckpointError
+from cospeech.models.tacotron2.attention import LocalityConstrainedAttention
 from cospeech.models.tacotron2.layers import Encoder, PaddingMasked, Postnet
 from cospeech.models.tacotron2.network import Tacotron2Gesture
-from cospeech.nn.attention import LocalityConstrainedAttention
 
 __all__ = [
     "ReferenceCheckpointError",

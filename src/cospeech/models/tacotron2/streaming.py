@@ -4,7 +4,7 @@ The preset's encoder is a bidirectional LSTM over the utterance and its attentio
 reaches 30 frames ahead, so its first pose waits for the whole clip. Here every part reads a
 fixed number of frames ahead and no more: the encoder's convolutions ``encoder_lookahead``
 frames (the first layers one each), its LSTM none (one direction), the attention ``A``
-(:class:`~cospeech.nn.attention.LookaheadLocalityAttention`), the postnet
+(:class:`~cospeech.models.tacotron2.attention.LookaheadLocalityAttention`), the postnet
 ``postnet_lookahead``. Pose ``t`` is then decided once feature frame ``t + lookahead_frames``
 is in: :meth:`StreamingTacotron2.stream` carries every layer's state from one chunk of frames
 to the next and gives the same frames as :meth:`~Tacotron2Gesture.generate` on the whole clip
@@ -23,10 +23,10 @@ from torch import Tensor, nn
 from cospeech.errors import ConfigError, GenerationError
 from cospeech.execution.deferred import DeferredRows
 from cospeech.models.base import NETWORKS, NetworkStream
+from cospeech.models.tacotron2.attention import Attention, LookaheadLocalityAttention
+from cospeech.models.tacotron2.attention.location import LocalityConstrainedAttention
 from cospeech.models.tacotron2.layers import ConvBlock, DecoderState, Encoder, Postnet
 from cospeech.models.tacotron2.network import Tacotron2Gesture
-from cospeech.nn.attention import Attention, LookaheadLocalityAttention
-from cospeech.nn.attention.location import LocalityConstrainedAttention
 
 __all__ = [
     "CausalEncoder",

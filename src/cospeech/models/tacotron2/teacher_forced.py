@@ -15,7 +15,7 @@ The decoder cell's dropout masks are drawn in the attention pass, each where the
 draws it (after the attention, before the next step's), so both runs draw the same random
 numbers; outputs and gradients are
 :meth:`~cospeech.models.tacotron2.layers.Decoder.stepwise`'s to rounding
-(``tests/execution/test_teacher_forced.py``).
+(``tests/models/test_teacher_forced.py``).
 """
 
 from __future__ import annotations

@@ -5,14 +5,13 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from typing import Any, NamedTuple
 
-import torch
 from torch import Tensor, nn
 
-from cospeech.nn.attention.run import AttentionRun, StepwiseRun
+from cospeech.models.tacotron2.attention.run import AttentionRun, StepwiseRun
 from cospeech.parts import Part
 from cospeech.registry import Registry
 
-__all__ = ["ATTENTIONS", "Attention", "AttentionState", "length_mask"]
+__all__ = ["ATTENTIONS", "Attention", "AttentionState"]
 
 
 class AttentionState(NamedTuple):
@@ -27,11 +26,6 @@ class AttentionState(NamedTuple):
     weights: Tensor
     cumulative: Tensor
     extra: Tensor | None = None
-
-
-def length_mask(lengths: Tensor, max_len: int) -> Tensor:
-    """``(B, max_len)`` True on valid positions."""
-    return torch.arange(max_len, device=lengths.device)[None, :] < lengths[:, None]
 
 
 class Attention(Part, nn.Module, ABC):

@@ -3,7 +3,8 @@
 import torch
 
 from cospeech.models import Tacotron2Gesture
-from cospeech.nn.attention import ContentAttention, length_mask
+from cospeech.models.tacotron2.attention import ContentAttention
+from cospeech.nn import length_mask
 
 
 class CausalContentAttention(ContentAttention):

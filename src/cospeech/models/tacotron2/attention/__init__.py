@@ -5,14 +5,17 @@ Registered: ``content``, ``location_sensitive``, ``locality_constrained`` (the p
 ``stepwise_monotonic``.
 """
 
-from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
-from cospeech.nn.attention.location import (
+from cospeech.models.tacotron2.attention.base import ATTENTIONS, Attention, AttentionState
+from cospeech.models.tacotron2.attention.location import (
     ContentAttention,
     LocalityConstrainedAttention,
     LocationSensitiveAttention,
     LookaheadLocalityAttention,
 )
-from cospeech.nn.attention.monotonic import ForwardAttention, StepwiseMonotonicAttention
+from cospeech.models.tacotron2.attention.monotonic import (
+    ForwardAttention,
+    StepwiseMonotonicAttention,
+)
 
 __all__ = [
     "ATTENTIONS",
@@ -24,5 +27,4 @@ __all__ = [
     "LocationSensitiveAttention",
     "LookaheadLocalityAttention",
     "StepwiseMonotonicAttention",
-    "length_mask",
 ]

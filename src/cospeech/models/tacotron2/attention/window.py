@@ -1,7 +1,7 @@
 """The locality attention's per-sequence memory: its window rows and index tables.
 
-A decoder step of :class:`~cospeech.nn.attention.LocalityConstrainedAttention` needs the
-encoder rows of its window and, around them, the previous weights (for the location
+A decoder step of :class:`~cospeech.models.tacotron2.attention.LocalityConstrainedAttention`
+needs the encoder rows of its window and, around them, the previous weights (for the location
 features). Which rows those are depends only on the step and the lengths, so the indices are
 computed here for a block of steps at a time in one vectorised call, not in some twenty small
 operations per step: at batch one a step's attention is otherwise bound by those operations,

@@ -1,12 +1,12 @@
 """The locality attention at inference: its window slid along buffers allocated once.
 
-:class:`~cospeech.nn.attention.LocalityConstrainedAttention`'s ``forward`` builds every step's
-tensors anew, as autograd needs. Without autograd a step can write into buffers made once per
-sequence instead: the previous and cumulative weights live in one zero-margined buffer, so the
-location kernel's surroundings of the window are a view (no gather, no padding), and only the
-window's frames of them change per step. At batch one that halves the attention's share of a
-step, which is bound by its small operations' overhead, not their arithmetic. The results are
-``forward``'s (``tests/execution/test_free_run.py``).
+:class:`~cospeech.models.tacotron2.attention.LocalityConstrainedAttention`'s ``forward`` builds
+every step's tensors anew, as autograd needs. Without autograd a step can write into buffers made
+once per sequence instead: the previous and cumulative weights live in one zero-margined buffer, so
+the location kernel's surroundings of the window are a view (no gather, no padding), and only the
+window's frames of them change per step. At batch one that halves the attention's share of a step,
+which is bound by its small operations' overhead, not their arithmetic. The results are
+``forward``'s (``tests/models/test_free_run.py``).
 """
 
 from __future__ import annotations
@@ -17,17 +17,17 @@ import torch
 from torch import Tensor
 
 from cospeech.execution.deferred import DeferredRows
-from cospeech.nn.attention.base import AttentionState
-from cospeech.nn.attention.window import WindowedMemory
+from cospeech.models.tacotron2.attention.base import AttentionState
+from cospeech.models.tacotron2.attention.window import WindowedMemory
 
 if TYPE_CHECKING:
-    from cospeech.nn.attention.location import LocalityConstrainedAttention
+    from cospeech.models.tacotron2.attention.location import LocalityConstrainedAttention
 
 __all__ = ["SlidingWindowRun"]
 
 
 class SlidingWindowRun:
-    """One sequence of :class:`~cospeech.nn.attention.LocalityConstrainedAttention` steps.
+    """One sequence of the locality attention's steps.
 
     While every item's window starts at the same frame (up to ``W`` steps past the shortest
     item's end; always, for items of one length) a step reads its window as slices of the

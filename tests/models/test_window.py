@@ -3,7 +3,12 @@
 import pytest
 import torch
 
-from cospeech.nn.attention.window import StepSlice, StepWindow, WindowedMemory, step_windows
+from cospeech.models.tacotron2.attention.window import (
+    StepSlice,
+    StepWindow,
+    WindowedMemory,
+    step_windows,
+)
 
 
 def test_windows_follow_the_seeds_rule():

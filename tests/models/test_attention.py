@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from cospeech.nn.attention import (
+from cospeech.models.tacotron2.attention import (
     ATTENTIONS,
     ContentAttention,
     LocalityConstrainedAttention,

@@ -9,9 +9,10 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from cospeech.execution.deferred import DeferredRows
-from cospeech.nn.attention.base import ATTENTIONS, Attention, AttentionState, length_mask
-from cospeech.nn.attention.sliding import SlidingWindowRun
-from cospeech.nn.attention.window import WindowedMemory, WindowSource, window_bounds
+from cospeech.models.tacotron2.attention.base import ATTENTIONS, Attention, AttentionState
+from cospeech.models.tacotron2.attention.sliding import SlidingWindowRun
+from cospeech.models.tacotron2.attention.window import WindowedMemory, WindowSource, window_bounds
+from cospeech.nn.masks import length_mask
 
 __all__ = [
     "ContentAttention",
@@ -151,7 +152,7 @@ class LocalityConstrainedAttention(LocationSensitiveAttention):
         (:class:`~cospeech.execution.deferred.DeferredRows`), not one source-sized gradient per
         step.
         The windows' indices are computed for many steps at once
-        (:class:`~cospeech.nn.attention.window.WindowedMemory`).
+        (:class:`~cospeech.models.tacotron2.attention.window.WindowedMemory`).
         """
         return self.windowed(DeferredRows(self.memory(memory)), DeferredRows(memory))
 

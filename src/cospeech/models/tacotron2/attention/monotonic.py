@@ -6,8 +6,12 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from cospeech.nn.attention.base import ATTENTIONS, AttentionState, length_mask
-from cospeech.nn.attention.location import ContentAttention, LocationSensitiveAttention
+from cospeech.models.tacotron2.attention.base import ATTENTIONS, AttentionState
+from cospeech.models.tacotron2.attention.location import (
+    ContentAttention,
+    LocationSensitiveAttention,
+)
+from cospeech.nn.masks import length_mask
 
 __all__ = ["ForwardAttention", "StepwiseMonotonicAttention"]
 

@@ -1,11 +1,11 @@
 """How free-running inference runs an attention: one object per sequence, stepping in place.
 
-:meth:`~cospeech.nn.attention.Attention.inference_run` builds it once per sequence; the
-decoder's free run (:mod:`cospeech.models.tacotron2.free_run`) then calls it at every step with the
-query and the buffers the step writes into. The default, :class:`StepwiseRun`, calls the attention's
-``forward`` and keeps its state; a variant may return a run of its own that keeps its state in
-buffers allocated once (the locality attention's
-:class:`~cospeech.nn.attention.sliding.SlidingWindowRun`).
+:meth:`~cospeech.models.tacotron2.attention.Attention.inference_run` builds it once per sequence;
+the decoder's free run (:mod:`cospeech.models.tacotron2.free_run`) then calls it at every step with
+the query and the buffers the step writes into. The default, :class:`StepwiseRun`, calls the
+attention's ``forward`` and keeps its state; a variant may return a run of its own that keeps its
+state in buffers allocated once (the locality attention's
+:class:`~cospeech.models.tacotron2.attention.sliding.SlidingWindowRun`).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 from torch import Tensor
 
 if TYPE_CHECKING:
-    from cospeech.nn.attention.base import Attention
+    from cospeech.models.tacotron2.attention.base import Attention
 
 __all__ = ["AttentionRun", "StepwiseRun", "WeightedRun"]
 
@@ -49,7 +49,7 @@ class WeightedRun(AttentionRun, Protocol):
 
 
 class StepwiseRun:
-    """Any attention, one :meth:`~cospeech.nn.attention.Attention.forward` call per step.
+    """Any attention, one ``forward`` call per step.
 
     Args:
         attention: The attention.
