@@ -6,7 +6,7 @@ import pytest
 
 from cospeech.data import Clip
 
-FIXTURE = Path(__file__).parent.parent / "data" / "features_arctic_a0007"
+FIXTURE = Path(__file__).parent.parent / "fixtures" / "features_arctic_a0007"
 
 
 @pytest.fixture(scope="session")

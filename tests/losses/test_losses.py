@@ -8,7 +8,7 @@ from cospeech.losses import LOSSES, WeightedSum, preset_loss
 from cospeech.models import GestureOutput
 from cospeech.testing import check_loss_term
 
-FIXTURE = Path(__file__).parent.parent / "data" / "tacotron2_small_parity.npz"
+FIXTURE = Path(__file__).parent.parent / "fixtures" / "tacotron2_small_parity.npz"
 
 
 @pytest.mark.parametrize(("prefix", "root"), [("loss78", 3), ("loss57", 0)])

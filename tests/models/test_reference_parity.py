@@ -13,7 +13,7 @@ from cospeech.models.tacotron2.reference import (
     from_reference_checkpoint,
 )
 
-FIXTURE = Path(__file__).parent.parent / "data" / "tacotron2_small_parity.npz"
+FIXTURE = Path(__file__).parent.parent / "fixtures" / "tacotron2_small_parity.npz"
 SEED_POSTNET = FIXTURE.parent / "seed_padded_postnet.npz"
 
 
@@ -76,7 +76,7 @@ def test_teacher_forced_pass_matches(model, fixture):
     # Outputs past item 1's length (70) are zero, as the seed's.
     assert not out.postnet[1, 70:].any() and not out.decoder[1, 70:].any()
     # The postnet of the padded batch, against the seed's code run on it (seed_padded_postnet.npz;
-    # the parity fixture's own tf_postnet_out has the wrong shape, see tests/data/README.md).
+    # the parity fixture's own tf_postnet_out has the wrong shape, see tests/fixtures/README.md).
     # The seed's postnet reads the decoder's outputs past item 1's length: without that, its last
     # valid frames differed by up to 1.1.
     seed = np.load(SEED_POSTNET)
