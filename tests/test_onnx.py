@@ -114,6 +114,23 @@ def test_an_export_missing_a_graph_is_named(exported, tmp_path):
         OnnxGenerator(partial)
 
 
+def test_another_familys_export_is_refused_by_the_tacotron2_runtime(exported, tmp_path):
+    """A family's own graphs (GestureNetwork.onnx_graphs) export, but this runtime runs one form."""
+    import json
+    import shutil
+
+    _, out, _ = exported
+    other = tmp_path / "other"
+    shutil.copytree(out, other)
+    meta = json.loads((other / "cospeech.json").read_text())
+    meta["family"] = "gru"
+    for key in ("window", "states", "prenet"):
+        del meta[key]
+    (other / "cospeech.json").write_text(json.dumps(meta))
+    with pytest.raises(CheckpointError, match=r"'gru' family's export is not the Tacotron2"):
+        OnnxGenerator(other)
+
+
 def test_the_avatar_pages_onnx_snippet_runs(exported, corpus):
     from pathlib import Path
 

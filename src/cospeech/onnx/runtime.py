@@ -71,6 +71,14 @@ class OnnxGenerator(CodecBackend):
             raise CheckpointError(
                 f"version {meta.get('version')!r}: this cospeech reads version {VERSION}", meta_path
             )
+        # Another family's graphs (GestureNetwork.onnx_graphs) export, but run elsewhere.
+        lacking = [key for key in ("window", "states", "prenet") if key not in meta]
+        if lacking:
+            raise CheckpointError(
+                f"the {meta.get('family')!r} family's export is not the Tacotron2 decoder-step "
+                f"form this runtime runs (no {lacking[0]!r})",
+                meta_path,
+            )
         self.meta = meta
         for name in ("encoder.onnx", "decoder_step.onnx", "postnet.onnx", "arrays.npz"):
             if not (self.folder / name).is_file():
