@@ -14,6 +14,7 @@ nav:
   - Training on GENEA 2022: training.md
   - Your own data: your-own-data.md
   - GENEA 2023 dyadic data: dyadic.md
+  - SMPL-X motion (BEAT2): smplx.md
   - Recipes: recipes.md
   - The command line: cli.md
   - Evaluation and previews: evaluation.md

@@ -15,6 +15,7 @@ from typing import TextIO
 from cospeech import __version__
 from cospeech.cli import (
     bvh_info,
+    convert,
     demo,
     evaluate,
     export,
@@ -34,7 +35,8 @@ __all__ = ["COMMANDS", "build_parser", "main"]
 #: The command modules (each ``add_parser`` and ``run``), in the order ``--help`` lists them;
 #: Lightning's subcommands come after the demo.
 COMMANDS = (
-    demo, generate, export, stream, evaluate, render, listing, bvh_info, preprocess, synthetic,
+    demo, generate, export, stream, evaluate, render, listing, bvh_info, convert, preprocess,
+    synthetic,
 )  # fmt: skip
 
 

@@ -66,6 +66,7 @@ class Skeleton:
             )
         if np.any(parents >= np.arange(n)) or np.any(parents < -1):
             raise MotionError("skeleton joints must be in depth-first order (parents[j] < j)")
+        _check_depth_first(names, parents.tolist())
         index: dict[str, int] = {}
         for j, name in enumerate(names):
             if name in index:
@@ -208,6 +209,24 @@ class Skeleton:
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise MotionError(f"invalid skeleton description: {exc}") from exc
+
+
+def _check_depth_first(names: tuple[str, ...], parents: list[int]) -> None:
+    """Each joint's parent is the joint before it or one of that joint's ancestors.
+
+    The order a BVH file lists joints in: its frame columns follow it, so a skeleton in another
+    order (SMPL-X's own, for one) would be written with its columns under the wrong joints.
+    """
+    path: list[int] = []  # the previous joint and its ancestors
+    for j, parent in enumerate(parents):
+        while path and path[-1] != parent:
+            path.pop()
+        if parent >= 0 and not path:
+            raise MotionError(
+                f"skeleton joints must be in depth-first (BVH file) order: {names[j]!r}'s parent "
+                f"{names[parent]!r} is not {names[j - 1]!r} or one of its ancestors"
+            )
+        path.append(j)
 
 
 @dataclass(eq=False)

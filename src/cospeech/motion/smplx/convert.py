@@ -1,0 +1,232 @@
+"""SMPL-X motion to and from BVH, as the GENEA Leaderboard's converter writes it.
+
+The leaderboard's BVH (its ``smpl2bvh``) is a ``root`` joint (positions and rotations, at the
+origin, never rotated) carrying the translation, then the 55 SMPL-X joints with rotation
+channels ``Zrotation Xrotation Yrotation``, in centimetres; the offsets are the rest joints of
+the model with zero betas and flat hands; leaves end in a zero ``End Site``. cospeech writes
+the same file, so a cospeech BVH and the leaderboard's agree. Joint positions
+(:func:`smplx_joint_positions`) are those of the SMPL-X model's own forward kinematics.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cospeech.errors import MotionError
+from cospeech.motion.kinematics import forward_kinematics, local_rotations, local_translations
+from cospeech.motion.rotations import (
+    axis_angle_to_matrix,
+    matrix_to_axis_angle,
+    matrix_to_euler,
+)
+from cospeech.motion.skeleton import Motion, Skeleton
+from cospeech.motion.smplx.joints import (
+    LEFT_HAND,
+    N_JOINTS,
+    RIGHT_HAND,
+    SMPLX_JOINTS,
+    SMPLX_PARENTS,
+)
+from cospeech.motion.smplx.model import SmplxModel
+from cospeech.motion.smplx.npz import SmplxMotion
+
+__all__ = [
+    "BVH_ORDER",
+    "BVH_ROOT",
+    "ROTATION_ORDER",
+    "bvh_skeleton",
+    "from_bvh_motion",
+    "posed_rotations",
+    "smplx_joint_positions",
+    "to_bvh_motion",
+]
+
+#: The joint the leaderboard's BVH adds above the pelvis.
+BVH_ROOT = "root"
+#: Euler order of every joint's rotation channels.
+ROTATION_ORDER = "ZXY"
+_CM = 100.0  # BVH in centimetres, SMPL-X in metres
+_ROTATIONS = tuple(f"{axis}rotation" for axis in ROTATION_ORDER)
+_POSITIONS = ("Xposition", "Yposition", "Zposition")
+
+Betas = Literal["zero", "file"]
+
+
+def _depth_first() -> tuple[int, ...]:
+    """SMPL-X's joints in BVH file order: each joint's subtree before its next sibling."""
+    order: list[int] = []
+    stack = [0]
+    while stack:
+        joint = stack.pop()
+        order.append(joint)
+        stack += reversed([j for j, p in enumerate(SMPLX_PARENTS.tolist()) if p == joint])
+    return tuple(order)
+
+
+#: SMPL-X joint of each BVH joint after the root (BVH lists joints depth-first, the model by level).
+BVH_ORDER: tuple[int, ...] = _depth_first()
+
+
+def bvh_skeleton(rest: NDArray[np.float64]) -> Skeleton:
+    """The BVH skeleton over rest joints ``(55, 3)`` (metres): ``root`` plus the 55, in cm.
+
+    Its joint ``1 + i`` is SMPL-X joint :data:`BVH_ORDER` ``[i]``.
+    """
+    offsets = np.zeros((N_JOINTS, 3))
+    offsets[0] = rest[0] * _CM
+    offsets[1:] = (rest[1:] - rest[SMPLX_PARENTS[1:]]) * _CM
+    position = {smplx: 1 + i for i, smplx in enumerate(BVH_ORDER)}
+    parents = [-1] + [position.get(int(SMPLX_PARENTS[j]), 0) for j in BVH_ORDER]
+    leaves = [position[j] for j in BVH_ORDER if j not in set(SMPLX_PARENTS.tolist())]
+    return Skeleton(
+        names=(BVH_ROOT, *(SMPLX_JOINTS[j] for j in BVH_ORDER)),
+        parents=np.asarray(parents),
+        offsets=np.concatenate([np.zeros((1, 3)), offsets[list(BVH_ORDER)]]),
+        channels=((*_POSITIONS, *_ROTATIONS), *([_ROTATIONS] * N_JOINTS)),
+        end_sites=tuple((j, (0.0, 0.0, 0.0)) for j in leaves),
+    )
+
+
+def posed_rotations(
+    motion: SmplxMotion, model: SmplxModel | None, hand_mean: bool
+) -> NDArray[np.float64]:
+    """``(T, 55, 3)`` axis-angle rotations, with the model's mean hand pose added if asked.
+
+    Raises:
+        MotionError: ``hand_mean`` without a model (the mean pose is in the model file).
+    """
+    if not hand_mean:
+        return motion.poses
+    if model is None:
+        raise MotionError("hand_mean: the hands' mean pose is in the SMPL-X model file; give it")
+    poses: NDArray[np.float64] = motion.poses.copy()
+    poses[:, LEFT_HAND + RIGHT_HAND] += model.hands_mean
+    return poses
+
+
+def _rest(motion: SmplxMotion, model: SmplxModel, betas: Betas) -> NDArray[np.float64]:
+    if betas not in ("zero", "file"):
+        raise MotionError(f"betas: expected 'zero' or 'file', got {betas!r}")
+    return model.rest_joints(motion.betas if betas == "file" else None)
+
+
+def to_bvh_motion(
+    motion: SmplxMotion, model: SmplxModel, betas: Betas = "zero", hand_mean: bool = False
+) -> Motion:
+    """The motion on the leaderboard's BVH skeleton.
+
+    Args:
+        motion: SMPL-X motion.
+        model: The model file, for the rest joints (the BVH's offsets).
+        betas: ``"zero"`` for the mean shape's skeleton (the leaderboard's converter), ``"file"``
+            for the motion's own body shape.
+        hand_mean: Add the model's mean hand pose to the hands' rotations (for motion fitted
+            relative to it; the leaderboard's converter does not).
+    """
+    rest = _rest(motion, model, betas)
+    skeleton = bvh_skeleton(rest)
+    frames = motion.n_frames
+    channels = np.zeros((frames, skeleton.n_channels))
+    channels[:, 0:3] = motion.trans * _CM  # the root at the origin, the pelvis at its rest offset
+    angles = matrix_to_euler(axis_angle_to_matrix(posed_rotations(motion, model, hand_mean)),
+                             ROTATION_ORDER)  # fmt: skip
+    channels[:, 6:] = angles[:, list(BVH_ORDER)].reshape(frames, -1)
+    return Motion(skeleton, channels, 1.0 / motion.fps)
+
+
+def from_bvh_motion(
+    motion: Motion,
+    betas: NDArray[np.floating] | None = None,
+    expressions: NDArray[np.floating] | None = None,
+) -> SmplxMotion:
+    """SMPL-X motion from a BVH on the leaderboard's skeleton (``root`` optional).
+
+    Rotations are read in each joint's own channel order; a rotated or offset ``root`` is
+    folded into the pelvis's rotation and the translation.
+
+    Args:
+        motion: The BVH motion; its joints must include the 55 SMPL-X joints by name.
+        betas: The body shape to record (default: 300 zeros; a BVH has none).
+        expressions: ``(T, E)`` to record, or None.
+
+    Raises:
+        MotionError: A joint of SMPL-X is missing or has another parent.
+    """
+    skeleton = motion.skeleton
+    missing = [name for name in SMPLX_JOINTS if name not in skeleton.names]
+    if missing:
+        raise MotionError(
+            f"not an SMPL-X skeleton: no joint {missing[0]!r} (and {len(missing) - 1} more); "
+            f"expected the 55 SMPL-X joints, e.g. {', '.join(SMPLX_JOINTS[:3])}"
+        )
+    index = [skeleton.index(name) for name in SMPLX_JOINTS]
+    for j, parent in enumerate(SMPLX_PARENTS.tolist()):
+        got = int(skeleton.parents[index[j]])
+        if parent >= 0 and got != index[parent]:
+            raise MotionError(
+                f"joint {SMPLX_JOINTS[j]!r}: its parent is "
+                f"{skeleton.names[got] if got >= 0 else 'none'}, expected {SMPLX_JOINTS[parent]!r}"
+            )
+    rotations = local_rotations(motion)  # (T, J, 3, 3)
+    translations = local_translations(motion) / _CM
+    pelvis = index[0]
+    global_rot, global_pos = _above(skeleton, pelvis, rotations, translations)
+    local = rotations[:, index].copy()
+    local[:, 0] = global_rot @ rotations[:, pelvis]
+    rest_pelvis = skeleton.offsets[pelvis] / _CM
+    # World pelvis = trans + rest pelvis (SMPL-X rotates about its rest pelvis).
+    trans = (global_rot @ translations[:, pelvis, :, None])[..., 0] + global_pos - rest_pelvis
+    return SmplxMotion(
+        poses=matrix_to_axis_angle(local),
+        trans=trans,
+        fps=motion.fps,
+        betas=np.zeros(300) if betas is None else np.asarray(betas, np.float64),
+        expressions=None if expressions is None else np.asarray(expressions, np.float64),
+    )
+
+
+def _above(
+    skeleton: Skeleton,
+    joint: int,
+    rotations: NDArray[np.float64],
+    translations: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Global rotation and position of ``joint``'s parent (identity and zero at a root)."""
+    frames = rotations.shape[0]
+    parent = int(skeleton.parents[joint])
+    if parent < 0:
+        return np.tile(np.eye(3), (frames, 1, 1)), np.zeros((frames, 3))
+    chain = []
+    while parent >= 0:
+        chain.append(parent)
+        parent = int(skeleton.parents[parent])
+    rot, pos = np.tile(np.eye(3), (frames, 1, 1)), np.zeros((frames, 3))
+    for j in reversed(chain):
+        pos = (rot @ translations[:, j, :, None])[..., 0] + pos
+        rot = rot @ rotations[:, j]
+    return rot, pos
+
+
+def smplx_joint_positions(
+    motion: SmplxMotion, model: SmplxModel, betas: Betas = "file", hand_mean: bool = False
+) -> NDArray[np.float64]:
+    """``(T, 55, 3)`` world joint positions, metres, by SMPL-X's forward kinematics.
+
+    Args:
+        motion: SMPL-X motion.
+        model: The model file.
+        betas: ``"file"`` for the motion's body shape (what the model's own code does),
+            ``"zero"`` for the mean shape.
+        hand_mean: Add the model's mean hand pose first (tools that build the model with
+            ``flat_hand_mean=False`` do).
+    """
+    rest = _rest(motion, model, betas)
+    local = np.zeros((motion.n_frames, N_JOINTS, 3))
+    local[:, 0] = rest[0] + motion.trans
+    local[:, 1:] = rest[1:] - rest[SMPLX_PARENTS[1:]]
+    rotations = axis_angle_to_matrix(posed_rotations(motion, model, hand_mean))
+    positions, _ = forward_kinematics(SMPLX_PARENTS, rotations, local)
+    return positions

@@ -1,0 +1,198 @@
+"""BEAT2's SMPL-X motion files: ``np.savez`` archives of axis-angle poses and a root path.
+
+A file holds ``poses (T, 165)`` (55 joints' axis-angle rotations, radians), ``trans (T, 3)``
+(the pelvis's translation, metres, Y up), ``betas (B,)`` (body shape; BEAT2 stores 300),
+``expressions (T, E)`` (face; 100), ``mocap_frame_rate`` (30), and the strings ``model`` and
+``gender``. Files are read without pickles (``allow_pickle=False``): an archive that needs one
+is refused, as is every missing key, wrong shape or non-finite number, in one line that names
+the file and the key. Keys cospeech does not read are carried unchanged, so a file read and
+written back holds equal arrays.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from dataclasses import dataclass, field
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cospeech.atomic import atomic_path
+from cospeech.errors import InputFileError
+from cospeech.motion.smplx.joints import N_JOINTS
+
+__all__ = ["SmplxMotion", "SmplxMotionError", "read_smplx_npz", "write_smplx_npz"]
+
+Path_ = str | PathLike[str]
+
+#: What every BEAT2 motion file holds (``expressions`` may be absent in other SMPL-X files).
+REQUIRED_KEYS = ("poses", "trans", "betas", "mocap_frame_rate")
+_KNOWN_KEYS = (*REQUIRED_KEYS, "expressions", "model", "gender")
+
+
+class SmplxMotionError(InputFileError):
+    """An SMPL-X motion file is malformed."""
+
+
+@dataclass(eq=False)
+class SmplxMotion:
+    """SMPL-X motion: per-frame joint rotations and root translation, with shape and face.
+
+    Args:
+        poses: ``(T, 55, 3)`` axis-angle rotation of each joint relative to its parent, radians.
+        trans: ``(T, 3)`` translation of the pelvis, metres (Y up).
+        fps: Frames per second.
+        betas: ``(B,)`` shape coefficients (zeros: the model's mean shape).
+        expressions: ``(T, E)`` expression coefficients, or None.
+        gender: ``neutral``, ``male`` or ``female`` (which model file the shape is for).
+        model: The model the file names (``smplx2020`` in BEAT2).
+        extra: The file's other arrays, written back as they were read.
+    """
+
+    poses: NDArray[np.float64]
+    trans: NDArray[np.float64]
+    fps: float = 30.0
+    betas: NDArray[np.float64] = field(default_factory=lambda: np.zeros(300))
+    expressions: NDArray[np.float64] | None = None
+    gender: str = "neutral"
+    model: str = "smplx2020"
+    extra: dict[str, NDArray[Any]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.poses = np.asarray(self.poses, dtype=np.float64)
+        self.trans = np.asarray(self.trans, dtype=np.float64)
+        self.betas = np.asarray(self.betas, dtype=np.float64).reshape(-1)
+        if self.poses.ndim == 2 and self.poses.shape[1] == 3 * N_JOINTS:
+            self.poses = self.poses.reshape(-1, N_JOINTS, 3)
+        frames = self.poses.shape[0] if self.poses.ndim == 3 else -1
+        _expect(self.poses.shape == (frames, N_JOINTS, 3), "poses", f"(T, {3 * N_JOINTS})",
+                self.poses.shape)  # fmt: skip
+        _expect(self.trans.shape == (frames, 3), "trans", f"({frames}, 3)", self.trans.shape)
+        if self.expressions is not None:
+            self.expressions = np.asarray(self.expressions, dtype=np.float64)
+            shape = self.expressions.shape
+            _expect(len(shape) == 2 and shape[0] == frames, "expressions", f"({frames}, E)", shape)
+        if not (np.isfinite(self.fps) and self.fps > 0):
+            raise SmplxMotionError(f"mocap_frame_rate: expected a positive number, got {self.fps}")
+        self.fps = float(self.fps)
+        for name in ("poses", "trans", "betas", "expressions"):
+            values = getattr(self, name)
+            if values is not None and not np.isfinite(values).all():
+                bad = np.argwhere(~np.isfinite(values))[0]
+                where = f"frame {bad[0]}" if name != "betas" else f"index {bad[0]}"
+                raise SmplxMotionError(f"{name}: not a finite number at {where}")
+
+    @property
+    def n_frames(self) -> int:
+        """Number of frames."""
+        return int(self.poses.shape[0])
+
+    @property
+    def duration(self) -> float:
+        """Length in seconds."""
+        return self.n_frames / self.fps
+
+    def slice_frames(self, frames: slice) -> SmplxMotion:
+        """The frames ``frames`` (copied), with the same shape, gender and extra arrays."""
+        expressions = None if self.expressions is None else self.expressions[frames].copy()
+        return SmplxMotion(
+            self.poses[frames].copy(), self.trans[frames].copy(), self.fps, self.betas.copy(),
+            expressions, self.gender, self.model, dict(self.extra),
+        )  # fmt: skip
+
+
+def _expect(ok: bool, key: str, expected: str, got: tuple[int, ...]) -> None:
+    if not ok:
+        raise SmplxMotionError(f"{key}: expected shape {expected}, got {got}")
+
+
+def read_smplx_npz(path: Path_) -> SmplxMotion:
+    """Reads a BEAT2-format SMPL-X motion file.
+
+    Raises:
+        SmplxMotionError: The file is not an npz archive, needs pickles, lacks a key, or holds
+            an array of the wrong shape or a number that is not finite (the message names the
+            file and the key).
+    """
+    path = Path(path)
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise SmplxMotionError("file not found", path) from None
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise SmplxMotionError(f"not an npz archive of arrays ({exc})", path) from None
+    if not isinstance(archive, np.lib.npyio.NpzFile):
+        raise SmplxMotionError("a single .npy array, expected an npz archive of named arrays", path)
+    with archive:
+        missing = [key for key in REQUIRED_KEYS if key not in archive.files]
+        if missing:
+            raise SmplxMotionError(
+                f"missing key(s) {', '.join(missing)}; a BEAT2 motion file holds "
+                f"{', '.join(REQUIRED_KEYS)} (and expressions, model, gender)",
+                path,
+            )
+        arrays: dict[str, NDArray[Any]] = {}
+        for key in archive.files:
+            try:
+                arrays[key] = archive[key]
+            except ValueError as exc:  # an object array, which only a pickle could rebuild
+                raise SmplxMotionError(
+                    f"{key}: holds Python objects, which are not read (pickles run code): {exc}",
+                    path,
+                ) from None
+            except (OSError, zipfile.BadZipFile, EOFError) as exc:
+                raise SmplxMotionError(f"{key}: cannot be read (truncated?): {exc}", path) from None
+    try:
+        rate = np.asarray(arrays["mocap_frame_rate"], dtype=np.float64)
+        if rate.size != 1:
+            raise SmplxMotionError(f"mocap_frame_rate: expected one number, got shape {rate.shape}")
+        return SmplxMotion(
+            poses=_numeric(arrays["poses"], "poses"),
+            trans=_numeric(arrays["trans"], "trans"),
+            fps=float(rate.reshape(())),
+            betas=_numeric(arrays["betas"], "betas"),
+            expressions=None
+            if "expressions" not in arrays
+            else _numeric(arrays["expressions"], "expressions"),
+            gender=_text(arrays.get("gender"), "neutral"),
+            model=_text(arrays.get("model"), "smplx2020"),
+            extra={k: v for k, v in arrays.items() if k not in _KNOWN_KEYS},
+        )
+    except SmplxMotionError as exc:
+        raise SmplxMotionError(exc.message, path) from None
+
+
+def _numeric(values: NDArray[Any], key: str) -> NDArray[np.float64]:
+    if not np.issubdtype(values.dtype, np.number):
+        raise SmplxMotionError(f"{key}: expected numbers, got dtype {values.dtype}")
+    return values.astype(np.float64)
+
+
+def _text(values: NDArray[Any] | None, default: str) -> str:
+    if values is None:
+        return default
+    return str(values.reshape(()) if values.size == 1 else values)
+
+
+def write_smplx_npz(motion: SmplxMotion, path: Path_) -> None:
+    """Writes ``motion`` in BEAT2's format (float32 arrays, plain ``np.savez``), atomically.
+
+    Raises:
+        OutputError: ``path`` cannot be written (what was there is left as it was).
+    """
+    arrays: dict[str, NDArray[Any]] = dict(motion.extra)
+    arrays.update(
+        poses=motion.poses.reshape(motion.n_frames, -1).astype(np.float32),
+        trans=motion.trans.astype(np.float32),
+        betas=motion.betas.astype(np.float32),
+        mocap_frame_rate=np.asarray(motion.fps),
+        model=np.asarray(motion.model),
+        gender=np.asarray(motion.gender),
+    )
+    if motion.expressions is not None:
+        arrays["expressions"] = motion.expressions.astype(np.float32)
+    with atomic_path(path) as tmp, open(tmp, "wb") as handle:
+        np.savez(handle, **arrays)  # type: ignore[arg-type]
