@@ -90,6 +90,18 @@ def test_a_file_written_and_read_back_holds_equal_arrays(tmp_path):
     assert np.array_equal(back.poses.reshape(40, -1), motion.poses.reshape(40, -1))
 
 
+def test_a_files_own_dtypes_are_kept(tmp_path):
+    """A file of float64 arrays and an integer rate comes back in the same dtypes."""
+    np.savez(tmp_path / "a.npz", poses=np.random.default_rng(1).normal(size=(5, 165)),
+             trans=np.zeros((5, 3)), betas=np.zeros(10), mocap_frame_rate=np.array(30),
+             gender=np.array("female"))  # fmt: skip
+    write_smplx_npz(read_smplx_npz(tmp_path / "a.npz"), tmp_path / "b.npz")
+    first, second = np.load(tmp_path / "a.npz"), np.load(tmp_path / "b.npz")
+    for key in first.files:
+        assert first[key].dtype == second[key].dtype and np.array_equal(first[key], second[key])
+    assert second["poses"].dtype == np.float64 and second["mocap_frame_rate"].dtype.kind == "i"
+
+
 def _write(path: Path, **arrays) -> Path:
     np.savez(path, **arrays)
     return path

@@ -50,6 +50,8 @@ class SmplxMotion:
         gender: ``neutral``, ``male`` or ``female`` (which model file the shape is for).
         model: The model the file names (``smplx2020`` in BEAT2).
         extra: The file's other arrays, written back as they were read.
+        dtypes: The file's dtype of each key cospeech reads, written back in it (float32 for
+            arrays and the rate's own type where the motion was not read from a file).
     """
 
     poses: NDArray[np.float64]
@@ -60,6 +62,7 @@ class SmplxMotion:
     gender: str = "neutral"
     model: str = "smplx2020"
     extra: dict[str, NDArray[Any]] = field(default_factory=dict)
+    dtypes: dict[str, np.dtype[Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.poses = np.asarray(self.poses, dtype=np.float64)
@@ -100,7 +103,7 @@ class SmplxMotion:
         expressions = None if self.expressions is None else self.expressions[frames].copy()
         return SmplxMotion(
             self.poses[frames].copy(), self.trans[frames].copy(), self.fps, self.betas.copy(),
-            expressions, self.gender, self.model, dict(self.extra),
+            expressions, self.gender, self.model, dict(self.extra), dict(self.dtypes),
         )  # fmt: skip
 
 
@@ -160,6 +163,7 @@ def read_smplx_npz(path: Path_) -> SmplxMotion:
             gender=_text(arrays.get("gender"), "neutral"),
             model=_text(arrays.get("model"), "smplx2020"),
             extra={k: v for k, v in arrays.items() if k not in _KNOWN_KEYS},
+            dtypes={k: v.dtype for k, v in arrays.items() if k in _KNOWN_KEYS},
         )
     except SmplxMotionError as exc:
         raise SmplxMotionError(exc.message, path) from None
@@ -178,21 +182,31 @@ def _text(values: NDArray[Any] | None, default: str) -> str:
 
 
 def write_smplx_npz(motion: SmplxMotion, path: Path_) -> None:
-    """Writes ``motion`` in BEAT2's format (float32 arrays, plain ``np.savez``), atomically.
+    """Writes ``motion`` in BEAT2's format (plain ``np.savez``), atomically.
+
+    Each key in the dtype of the file the motion was read from (:attr:`SmplxMotion.dtypes`),
+    else float32 arrays, as BEAT2's.
 
     Raises:
         OutputError: ``path`` cannot be written (what was there is left as it was).
     """
     arrays: dict[str, NDArray[Any]] = dict(motion.extra)
-    arrays.update(
-        poses=motion.poses.reshape(motion.n_frames, -1).astype(np.float32),
-        trans=motion.trans.astype(np.float32),
-        betas=motion.betas.astype(np.float32),
-        mocap_frame_rate=np.asarray(motion.fps),
-        model=np.asarray(motion.model),
-        gender=np.asarray(motion.gender),
-    )
+    values: dict[str, Any] = {
+        "poses": motion.poses.reshape(motion.n_frames, -1),
+        "trans": motion.trans,
+        "betas": motion.betas,
+        "mocap_frame_rate": motion.fps,
+        "model": motion.model,
+        "gender": motion.gender,
+    }
     if motion.expressions is not None:
-        arrays["expressions"] = motion.expressions.astype(np.float32)
+        values["expressions"] = motion.expressions
+    for key, value in values.items():
+        dtype = motion.dtypes.get(key)
+        if dtype is None and isinstance(value, np.ndarray):
+            dtype = np.dtype(np.float32)  # BEAT2's
+        if key == "mocap_frame_rate" and dtype is not None and np.issubdtype(dtype, np.integer):
+            value = round(value)  # an integer rate read as one is written as one
+        arrays[key] = np.asarray(value, dtype=dtype)
     with atomic_path(path) as tmp, open(tmp, "wb") as handle:
         np.savez(handle, **arrays)  # type: ignore[arg-type]
