@@ -40,6 +40,27 @@ def test_bad_transcripts_name_file_and_line(tmp_path, content, line, message):
     assert info.value.line == line and "bad.tsv" in str(info.value)
 
 
+@pytest.mark.parametrize("subtype", ["PCM_16", "FLOAT"])
+def test_int16_and_float32_wavs_read_alike(tmp_path, subtype):
+    """BEAT2's 16-kHz WAVs come in both kinds."""
+    tone = (0.4 * np.sin(np.arange(16000) / 7.0)).astype(np.float32)
+    soundfile.write(tmp_path / "a.wav", tone, 16000, subtype=subtype)
+    clip = Clip.from_files(tmp_path / "a.wav", sample_rate=16000)
+    assert clip.sample_rate == 16000 and clip.audio.dtype == np.float32
+    assert np.abs(clip.audio - tone).max() < 1e-4
+
+
+def test_an_mp3_named_wav_is_refused_in_one_line(tmp_path):
+    """One of BEAT2's public example WAVs is an MP3: libsndfile would read it as audio."""
+    soundfile.write(tmp_path / "2_scott_0_1_1.wav", np.zeros(16000, np.float32), 16000,
+                    format="MP3")  # fmt: skip
+    with pytest.raises(
+        AudioError, match=r"2_scott_0_1_1\.wav: named \.wav but holds MP3"
+    ) as caught:
+        Clip.from_files(tmp_path / "2_scott_0_1_1.wav", sample_rate=16000)
+    assert "\n" not in str(caught.value)
+
+
 def test_audio_rules(tmp_path):
     t = np.arange(22050) / 22050
     stereo = np.stack([np.sin(2 * np.pi * 220 * t), np.zeros_like(t)], axis=1) * 0.5

@@ -61,6 +61,10 @@ def audio_frame_count(n_samples: int, sample_rate: int, fps: float = FPS) -> int
     return max(0, min(spectral, fine // 10))
 
 
+# libsndfile's names of the RIFF/WAVE family of containers.
+_WAV_CONTAINERS = ("WAV", "WAVEX", "RF64", "W64")
+
+
 def load_audio(
     path: str | PathLike[str], sample_rate: int | None = SAMPLE_RATE
 ) -> tuple[NDArray[np.float32], int]:
@@ -77,6 +81,15 @@ def load_audio(
     if not Path(path).is_file():  # libsndfile says only "System error"
         raise AudioError("file not found" if not Path(path).exists() else "not a file", path)
     try:
+        kind = soundfile.info(str(path)).format
+        if Path(path).suffix.lower() == ".wav" and kind not in _WAV_CONTAINERS:
+            # libsndfile reads an MP3 named .wav (one of BEAT2's public examples is one) as
+            # audio of another length and quality than a WAV of the recording: refused.
+            raise AudioError(
+                f"named .wav but holds {kind} audio; convert it to a real WAV "
+                "(for instance: ffmpeg -i IN OUT.wav)",
+                path,
+            )
         audio, rate = soundfile.read(str(path), dtype="float32", always_2d=True)
     except (OSError, RuntimeError, soundfile.LibsndfileError) as exc:
         raise AudioError(f"cannot read audio: {exc}", path) from exc
