@@ -51,6 +51,7 @@ def test_the_pages_commands_run(tmp_path):
                           capture_output=True, text=True, timeout=300)  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.startswith("(90, 55, 3) (90, 3) 30.0")
+    assert "2 speech happiness" in done.stdout
     assert np.array_equal(np.load(tmp_path / "copy.npz")["poses"], np.load(source)["poses"])
 
     script = "\n".join(blocks("bash"))
