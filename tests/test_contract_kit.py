@@ -76,6 +76,13 @@ class PadsGeneration(Linear):
         return GestureOutput(out, out, None)
 
 
+class LeaksPadding(Linear):
+    """Each frame sees the batch's last frame: padding reaches a shorter clip's valid frames."""
+
+    def generate(self, inputs, lengths=None, *, seed=None, keep_alignments=True, cache=None):
+        return super().generate(inputs + inputs[:, -1:], lengths)
+
+
 @pytest.fixture
 def registered():
     """Registers test classes under an alias, and only for the test."""
@@ -107,6 +114,7 @@ def test_a_well_kept_family_of_ones_own_passes(registered):
         (NoisySpeaker, "not deterministic"),
         (Unseeded, "another motion for the same seed"),
         (PadsGeneration, "generated motion past a clip's length"),
+        (LeaksPadding, "a clip of a padded batch generates other motion than alone"),
     ],
     ids=lambda v: v.__name__ if isinstance(v, type) else "",
 )

@@ -81,3 +81,26 @@ def test_a_missing_import_is_one_line(shell):
         "cospeech: error: --import no_such_module: no module 'no_such_module' (give a module on "
         "the Python path, one in the current folder, or a .py file)"
     )
+
+
+def test_a_parts_own_config_error_is_one_line_not_a_traceback(shell):
+    """jsonargparse wraps a constructor's error in its union message: it comes out as itself."""
+    root, env = shell
+    (root / "picky.py").write_text(
+        "from cospeech.errors import ConfigError\n"
+        "from cospeech.models import NETWORKS\n"
+        "from cospeech.models.tacotron2.network import Tacotron2Gesture\n\n\n"
+        "@NETWORKS.register('picky_tacotron2')\n"
+        "class Picky(Tacotron2Gesture):\n"
+        "    def __init__(self, *args, width: int = 3, **kwargs):\n"
+        "        if width % 2 == 0:\n"
+        "            raise ConfigError(f'width: expected an odd number, got {width}')\n"
+        "        super().__init__(*args, **kwargs)\n"
+    )
+    args = ["--import", "picky", "fit", "--config", "tiny", *DATA, *QUIET,
+            "--model.network", "picky_tacotron2", "--model.network.width", "4",
+            "--trainer.max_steps", "1", "--trainer.default_root_dir", "runs/picky"]  # fmt: skip
+    done = run(*args, cwd=root, env=env, status=2)
+    lines = [line for line in done.stderr.splitlines() if "error" in line]
+    assert lines == ["cospeech: error: width: expected an odd number, got 4"], done.stderr
+    assert "Traceback" not in done.stderr

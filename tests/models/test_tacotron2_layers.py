@@ -48,3 +48,23 @@ def test_stacks_build_their_block_class():
     assert {type(c) for c in Encoder(10, 16).convolutions} == {ConvBlock}
     assert {type(c) for c in SeedEncoder(10, 16).convolutions} == {Conv1dBlock}
     assert {type(c) for c in Postnet(6, 16).convolutions} == {ConvBlock}
+
+
+@pytest.mark.parametrize(
+    ("argument", "value", "message"),
+    [
+        (
+            "p_attention_dropout",
+            2.0,
+            "model.network.p_attention_dropout: expected a number from 0 to 1",
+        ),
+        ("decoder_rnn_dim", 0, "model.network.decoder_rnn_dim: expected a whole number from 1"),
+    ],
+)
+def test_a_bad_size_or_probability_is_named_before_the_first_step(argument, value, message):
+    """Torch would say it only at the first forward pass, as a traceback."""
+    from cospeech.errors import ConfigError
+    from cospeech.models import Tacotron2Gesture
+
+    with pytest.raises(ConfigError, match=message):
+        Tacotron2Gesture(in_dim=7, out_dim=5, **{argument: value})

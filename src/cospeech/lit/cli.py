@@ -115,6 +115,13 @@ class GestureCLI(LightningCLI):
             raise
         except ConfigError as exc:  # a class's own check of a recipe value (data.batch_size)
             raise UsageError(str(exc)) from exc
+        except ValueError as exc:
+            # A part's ConfigError in its constructor reaches here wrapped by jsonargparse
+            # (a union's "Does not validate against any of the Union subtypes"): said as itself.
+            cause = _config_error_in(exc)
+            if cause is None:
+                raise
+            raise UsageError(str(cause)) from exc
 
     def _prepare_subcommand_kwargs(self, subcommand: str) -> dict[str, Any]:
         kwargs = super()._prepare_subcommand_kwargs(subcommand)
@@ -207,6 +214,18 @@ class GestureCLI(LightningCLI):
         """Says what the run produced: checkpoint, step, logs, metrics."""
         if self.trainer.global_rank == 0:
             print(fit_summary(self.trainer), file=sys.stderr)
+
+
+def _config_error_in(exc: BaseException) -> ConfigError | None:
+    """The first ConfigError in ``exc``'s chain of causes, or None."""
+    seen: set[int] = set()
+    current: BaseException | None = exc
+    while current is not None and id(current) not in seen:
+        if isinstance(current, ConfigError):
+            return current
+        seen.add(id(current))
+        current = current.__cause__ or current.__context__
+    return None
 
 
 def sizes_from_data(config: Namespace, quiet: bool = False) -> dict[str, int]:

@@ -23,7 +23,8 @@ def check_network(part: type[GestureNetwork] | GestureNetwork) -> None:
     - training: ``(B, T, out_dim)`` outputs, zero past each length, and its default loss
       sends gradients into the network;
     - generation (under no-grad, as cospeech runs it): the same shapes, zero past each length,
-      the same motion for the same seed, with or without its generation cache;
+      the same motion for the same seed, with or without its generation cache, and a clip of
+      the padded batch the motion it gets alone;
     - its generation options are keywords of ``generate`` with their defaults, which
       ``check_generation_options`` accepts and each option's parser reads back;
     - a checkpoint's round trip: its spec rebuilds it through the registry (registered parts
@@ -69,6 +70,14 @@ def check_network(part: type[GestureNetwork] | GestureNetwork) -> None:
     expect(gen.shape == targets.shape, f"{name}: generated {tuple(gen.shape)}")
     expect(not gen[1, 8:].any(), f"{name}: generated motion past a clip's length")
     expect(torch.allclose(gen, again, atol=1e-6), f"{name}: another motion for the same seed")
+    with torch.no_grad():
+        alone = net.generate(inputs[1:, :8], lengths[1:], seed=3).postnet[0]
+    gap = float((alone - gen[1, :8]).abs().max())
+    expect(
+        gap <= 1e-5,
+        f"{name}: a clip of a padded batch generates other motion than alone (largest "
+        f"difference {gap:.3g}): the padding reaches its valid frames; mask it or pack it",
+    )
 
     parameters = inspect.signature(type(net).generate).parameters
     for option in type(net).declared_generation_options():

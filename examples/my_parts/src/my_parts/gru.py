@@ -13,6 +13,7 @@ from typing import Any
 import torch
 from torch import Tensor, nn
 
+from cospeech.errors import ConfigError
 from cospeech.losses import WeightedSum
 from cospeech.models import NETWORKS, GenerationOption, GestureNetwork, GestureOutput
 from cospeech.nn import length_mask
@@ -42,8 +43,12 @@ class GRUGesture(GestureNetwork):
         self, in_dim: int | None = 427, out_dim: int | None = 78, hidden: int = 64, layers: int = 1
     ) -> None:
         super().__init__()
+        # A ConfigError is shown to the user as one line naming the field; other errors as
+        # tracebacks.
         if in_dim is None or out_dim is None:
-            raise ValueError("in_dim and out_dim must be given (cospeech fit fills in nulls)")
+            raise ConfigError("in_dim and out_dim must be given (cospeech fit fills in nulls)")
+        if hidden < 1 or layers < 1:
+            raise ConfigError(f"hidden and layers: expected 1 or more, got {hidden} and {layers}")
         self.in_dim, self.out_dim = in_dim, out_dim
         self.gru = nn.GRU(in_dim, hidden, layers, batch_first=True, bidirectional=True)
         self.projection = nn.Linear(2 * hidden, out_dim)
@@ -54,9 +59,17 @@ class GRUGesture(GestureNetwork):
         return {"in_dim": 12, "out_dim": 9, "hidden": 8}
 
     def _motion(self, inputs: Tensor, lengths: Tensor | None) -> Tensor:
-        out = self.projection(self.gru(inputs)[0])
         if lengths is None:
-            return out
+            return self.projection(self.gru(inputs)[0])
+        # Packed, so that the backward direction starts at each clip's own end, not in the
+        # padding: an item of a padded batch then gets what it gets alone.
+        packed = nn.utils.rnn.pack_padded_sequence(
+            inputs, lengths.cpu(), batch_first=True, enforce_sorted=False
+        )
+        hidden, _ = nn.utils.rnn.pad_packed_sequence(
+            self.gru(packed)[0], batch_first=True, total_length=inputs.shape[1]
+        )
+        out = self.projection(hidden)
         return out * length_mask(lengths, inputs.shape[1])[..., None].to(out.dtype)
 
     def forward(
@@ -67,7 +80,11 @@ class GRUGesture(GestureNetwork):
         teacher_forcing: float = 1.0,
         generator: torch.Generator | None = None,
     ) -> GestureOutput:
-        """The training pass: ``(B, T, in_dim)`` -> ``(B, T, out_dim)``, zero past each length."""
+        """The training pass: ``(B, T, in_dim)`` -> ``(B, T, out_dim)``, zero past each length.
+
+        ``teacher_forcing`` (the share of decoder steps fed the true previous pose) is for
+        families with a decoder; this one has none and ignores it.
+        """
         motion = self._motion(inputs, lengths)
         return GestureOutput(motion, motion, None)
 

@@ -23,6 +23,7 @@ from cospeech.models.tacotron2.attention import ATTENTIONS, Attention, LocalityC
 from cospeech.models.tacotron2.layers import Decoder, Encoder, Postnet
 from cospeech.nn.masks import length_mask
 from cospeech.nn.output import GestureOutput
+from cospeech.options import check_range
 from cospeech.parts import part_spec
 
 if TYPE_CHECKING:
@@ -101,6 +102,17 @@ class Tacotron2Gesture(GestureNetwork):
     ) -> None:
         super().__init__()
         in_dim, out_dim = data_size("in_dim", in_dim), data_size("out_dim", out_dim)
+        sizes = {
+            "in_dim": in_dim, "out_dim": out_dim, "encoder_dim": encoder_dim,
+            "encoder_convolutions": encoder_convolutions, "encoder_kernel": encoder_kernel,
+            "prenet_dim": prenet_dim, "attention_rnn_dim": attention_rnn_dim,
+            "decoder_rnn_dim": decoder_rnn_dim, "postnet_channels": postnet_channels,
+            "postnet_convolutions": postnet_convolutions, "postnet_kernel": postnet_kernel,
+        }  # fmt: skip
+        for name, value in sizes.items():  # else torch's own error, deep in the first step
+            check_range(f"model.network.{name}", value, 1, 1_000_000, whole=True)
+        check_range("model.network.p_attention_dropout", p_attention_dropout, 0, 1)
+        check_range("model.network.p_decoder_dropout", p_decoder_dropout, 0, 1)
         given: Any = attention
         if given is None:
             built: Attention = LocalityConstrainedAttention(attention_rnn_dim, encoder_dim)
