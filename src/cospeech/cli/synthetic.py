@@ -1,10 +1,11 @@
-"""``cospeech synthetic``: a small learnable corpus in GENEA's layouts."""
+"""``cospeech synthetic``: a small learnable corpus in GENEA's layouts or BEAT2's."""
 
 from __future__ import annotations
 
 import argparse
 
 from cospeech.cli.base import Subparsers
+from cospeech.errors import UsageError
 from cospeech.options import SEED, count, output_folder, real
 
 __all__ = ["add_parser", "run"]
@@ -14,7 +15,16 @@ def add_parser(sub: Subparsers) -> None:
     """The ``synthetic`` command."""
     p = sub.add_parser(
         "synthetic",
-        help="write a small learnable synthetic corpus in the GENEA 2022 layout (or 2023's)",
+        help="write a small learnable synthetic corpus in the GENEA 2022 layout (or 2023's, or "
+        "BEAT2's)",
+    )
+    p.add_argument(
+        "--layout",
+        choices=("genea2022", "genea2023", "beat2"),
+        default="genea2022",
+        help="genea2022 (default); genea2023 (as --dyadic); beat2: SMPL-X npz, 16 kHz WAVs, "
+        "TextGrids and train_test_split.csv, with a synthetic SMPL-X model file "
+        "(SMPLX_NEUTRAL_2020.npz, SMPL-X's layout, not the licensed one)",
     )
     p.add_argument(
         "--dyadic",
@@ -29,7 +39,10 @@ def add_parser(sub: Subparsers) -> None:
     p.add_argument("--speakers", type=count(1, 1000), default=3, help="number of speakers")
     p.add_argument("--seed", type=SEED, default=0)
     p.add_argument(
-        "--fps", type=real(1, 1000), default=30.0, help="motion frame rate (default: %(default)s)"
+        "--fps",
+        type=real(1, 1000),
+        default=None,
+        help="motion frame rate (default: 30; BEAT2's is always 30)",
     )
     p.set_defaults(func=run)
 
@@ -38,7 +51,11 @@ def run(args: argparse.Namespace) -> int:
     """Runs ``cospeech synthetic``; returns the exit status."""
     from cospeech.data.synthetic import write_synthetic_corpus, write_synthetic_dyadic_corpus
 
+    if args.layout == "beat2":
+        return _beat2(args)
     output_folder(args.out, "--out")
+    args.fps = 30.0 if args.fps is None else args.fps
+    args.dyadic = args.dyadic or args.layout == "genea2023"
     clips = {"trn": args.train, "val": args.val, "tst": args.test}
     write = write_synthetic_dyadic_corpus if args.dyadic else write_synthetic_corpus
     root = write(
@@ -51,4 +68,25 @@ def run(args: argparse.Namespace) -> int:
     )
     kind = "dyadic recordings (GENEA 2023 layout)" if args.dyadic else "clips"
     print(f"wrote {sum(clips.values())} {kind} of {args.seconds:g} s at {args.fps:g} fps to {root}")
+    return 0
+
+
+def _beat2(args: argparse.Namespace) -> int:
+    """``--layout beat2``: refused options first, so that nothing is written for them."""
+    from cospeech.data.synthetic_beat2 import MODEL_FILE, write_synthetic_beat2
+
+    if args.dyadic:
+        raise UsageError("synthetic: --dyadic is GENEA 2023's layout; BEAT2's has one speaker")
+    if args.fps not in (None, 30.0):
+        raise UsageError(f"synthetic: --fps {args.fps:g}: BEAT2's motion is at 30 fps")
+    output_folder(args.out, "--out")
+    clips = {"train": args.train, "val": args.val, "test": args.test}
+    root = write_synthetic_beat2(
+        args.out, {k: v for k, v in clips.items() if v}, args.seconds,
+        tuple(range(1, args.speakers + 1)), args.seed,
+    )  # fmt: skip
+    print(
+        f"wrote {sum(clips.values())} recordings of {args.seconds:g} s in BEAT2's layout to "
+        f"{root}, with a synthetic SMPL-X model file ({root / MODEL_FILE})"
+    )
     return 0
