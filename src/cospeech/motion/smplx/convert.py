@@ -70,38 +70,36 @@ def _depth_first() -> tuple[int, ...]:
 BVH_ORDER: tuple[int, ...] = _depth_first()
 
 
+def _bones(rest: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``(55, 3)`` each joint's rest offset from its parent (the pelvis's: its position)."""
+    bones: NDArray[np.float64] = rest.copy()
+    bones[1:] -= rest[SMPLX_PARENTS[1:]]
+    return bones
+
+
 def bvh_skeleton(rest: NDArray[np.float64]) -> Skeleton:
     """The BVH skeleton over rest joints ``(55, 3)`` (metres): ``root`` plus the 55, in cm.
 
     Its joint ``1 + i`` is SMPL-X joint :data:`BVH_ORDER` ``[i]``.
     """
-    offsets = np.zeros((N_JOINTS, 3))
-    offsets[0] = rest[0] * _CM
-    offsets[1:] = (rest[1:] - rest[SMPLX_PARENTS[1:]]) * _CM
     position = {smplx: 1 + i for i, smplx in enumerate(BVH_ORDER)}
+    # The pelvis's parent (-1) is the added root, joint 0.
     parents = [-1] + [position.get(int(SMPLX_PARENTS[j]), 0) for j in BVH_ORDER]
-    leaves = [position[j] for j in BVH_ORDER if j not in set(SMPLX_PARENTS.tolist())]
+    inner = set(SMPLX_PARENTS.tolist())
+    leaves = [position[j] for j in BVH_ORDER if j not in inner]
     return Skeleton(
         names=(BVH_ROOT, *(SMPLX_JOINTS[j] for j in BVH_ORDER)),
         parents=np.asarray(parents),
-        offsets=np.concatenate([np.zeros((1, 3)), offsets[list(BVH_ORDER)]]),
+        offsets=np.concatenate([np.zeros((1, 3)), _bones(rest)[list(BVH_ORDER)] * _CM]),
         channels=((*_POSITIONS, *_ROTATIONS), *([_ROTATIONS] * N_JOINTS)),
         end_sites=tuple((j, (0.0, 0.0, 0.0)) for j in leaves),
     )
 
 
-def posed_rotations(
-    motion: SmplxMotion, model: SmplxModel | None, hand_mean: bool
-) -> NDArray[np.float64]:
-    """``(T, 55, 3)`` axis-angle rotations, with the model's mean hand pose added if asked.
-
-    Raises:
-        MotionError: ``hand_mean`` without a model (the mean pose is in the model file).
-    """
+def posed_rotations(motion: SmplxMotion, model: SmplxModel, hand_mean: bool) -> NDArray[np.float64]:
+    """``(T, 55, 3)`` axis-angle rotations, with the model's mean hand pose added if asked."""
     if not hand_mean:
         return motion.poses
-    if model is None:
-        raise MotionError("hand_mean: the hands' mean pose is in the SMPL-X model file; give it")
     poses: NDArray[np.float64] = motion.poses.copy()
     poses[:, LEFT_HAND + RIGHT_HAND] += model.hands_mean
     return poses
@@ -171,14 +169,14 @@ def from_bvh_motion(
                 f"{skeleton.names[got] if got >= 0 else 'none'}, expected {SMPLX_JOINTS[parent]!r}"
             )
     rotations = local_rotations(motion)  # (T, J, 3, 3)
-    translations = local_translations(motion) / _CM
+    positions, world = forward_kinematics(
+        skeleton.parents, rotations, local_translations(motion) / _CM
+    )
     pelvis = index[0]
-    global_rot, global_pos = _above(skeleton, pelvis, rotations, translations)
     local = rotations[:, index].copy()
-    local[:, 0] = global_rot @ rotations[:, pelvis]
-    rest_pelvis = skeleton.offsets[pelvis] / _CM
+    local[:, 0] = world[:, pelvis]  # whatever lies above the pelvis, folded into it
     # World pelvis = trans + rest pelvis (SMPL-X rotates about its rest pelvis).
-    trans = (global_rot @ translations[:, pelvis, :, None])[..., 0] + global_pos - rest_pelvis
+    trans = positions[:, pelvis] - skeleton.offsets[pelvis] / _CM
     return SmplxMotion(
         poses=matrix_to_axis_angle(local),
         trans=trans,
@@ -186,28 +184,6 @@ def from_bvh_motion(
         betas=np.zeros(300) if betas is None else np.asarray(betas, np.float64),
         expressions=None if expressions is None else np.asarray(expressions, np.float64),
     )
-
-
-def _above(
-    skeleton: Skeleton,
-    joint: int,
-    rotations: NDArray[np.float64],
-    translations: NDArray[np.float64],
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Global rotation and position of ``joint``'s parent (identity and zero at a root)."""
-    frames = rotations.shape[0]
-    parent = int(skeleton.parents[joint])
-    if parent < 0:
-        return np.tile(np.eye(3), (frames, 1, 1)), np.zeros((frames, 3))
-    chain = []
-    while parent >= 0:
-        chain.append(parent)
-        parent = int(skeleton.parents[parent])
-    rot, pos = np.tile(np.eye(3), (frames, 1, 1)), np.zeros((frames, 3))
-    for j in reversed(chain):
-        pos = (rot @ translations[:, j, :, None])[..., 0] + pos
-        rot = rot @ rotations[:, j]
-    return rot, pos
 
 
 def smplx_joint_positions(
@@ -223,10 +199,8 @@ def smplx_joint_positions(
         hand_mean: Add the model's mean hand pose first (tools that build the model with
             ``flat_hand_mean=False`` do).
     """
-    rest = _rest(motion, model, betas)
-    local = np.zeros((motion.n_frames, N_JOINTS, 3))
-    local[:, 0] = rest[0] + motion.trans
-    local[:, 1:] = rest[1:] - rest[SMPLX_PARENTS[1:]]
+    local = np.repeat(_bones(_rest(motion, model, betas))[None], motion.n_frames, axis=0)
+    local[:, 0] += motion.trans
     rotations = axis_angle_to_matrix(posed_rotations(motion, model, hand_mean))
     positions, _ = forward_kinematics(SMPLX_PARENTS, rotations, local)
     return positions

@@ -11,17 +11,16 @@ hands' mean pose); the mesh's skinning is not needed for skeletons.
 from __future__ import annotations
 
 import os
-import zipfile
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.errors import ConfigError, InputFileError
 from cospeech.motion.smplx.joints import N_JOINTS, SMPLX_PARENTS
+from cospeech.motion.smplx.npz import read_arrays
 
 __all__ = ["MODEL_ENV", "SmplxModel", "SmplxModelError", "find_model"]
 
@@ -81,25 +80,14 @@ class SmplxModel:
                 its joint count shows) or lacks a key.
         """
         path = Path(path)
-        try:
-            archive = np.load(path, allow_pickle=False)
-        except FileNotFoundError:
-            raise SmplxModelError(f"file not found; {_HOW}", path) from None
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-            raise SmplxModelError(f"not an SMPL-X model npz ({exc}); {_HOW}", path) from None
-        if not isinstance(archive, np.lib.npyio.NpzFile):
-            raise SmplxModelError(f"a single .npy array, not an SMPL-X model npz; {_HOW}", path)
-        with archive:
-            need = ("v_template", "shapedirs", "J_regressor", "kintree_table")
-            missing = [k for k in need if k not in archive.files]
-            if missing:
-                raise SmplxModelError(
-                    f"missing key(s) {', '.join(missing)}: not an SMPL-X model file; {_HOW}", path
-                )
-            arrays = {k: _array(archive, k, path) for k in need}
-            for key in ("hands_meanl", "hands_meanr"):
-                if key in archive.files:
-                    arrays[key] = _array(archive, key, path)
+        arrays = read_arrays(
+            path,
+            SmplxModelError,
+            required=("v_template", "shapedirs", "J_regressor", "kintree_table"),
+            optional=("hands_meanl", "hands_meanr"),
+            missing_note=f": not an SMPL-X model file; {_HOW}",
+            hint=f"; {_HOW}",
+        )
         tree = arrays["kintree_table"]
         joints = tree.shape[1] if tree.ndim == 2 else -1
         if joints != N_JOINTS:
@@ -152,12 +140,3 @@ class SmplxModel:
             vertices = vertices + self.shapedirs[:, :, :n] @ np.asarray(betas[:n], np.float64)
         joints: NDArray[np.float64] = self.j_regressor @ vertices
         return joints
-
-
-def _array(archive: Any, key: str, path: Path) -> NDArray[Any]:
-    try:
-        return np.asarray(archive[key])
-    except ValueError as exc:
-        raise SmplxModelError(f"{key}: holds Python objects, not read ({exc})", path) from None
-    except (OSError, zipfile.BadZipFile, EOFError) as exc:
-        raise SmplxModelError(f"{key}: cannot be read (truncated?): {exc}; {_HOW}", path) from None

@@ -24,7 +24,7 @@ from cospeech.atomic import atomic_path
 from cospeech.errors import InputFileError
 from cospeech.motion.smplx.joints import N_JOINTS
 
-__all__ = ["SmplxMotion", "SmplxMotionError", "read_smplx_npz", "write_smplx_npz"]
+__all__ = ["SmplxMotion", "SmplxMotionError", "read_arrays", "read_smplx_npz", "write_smplx_npz"]
 
 Path_ = str | PathLike[str]
 
@@ -121,33 +121,13 @@ def read_smplx_npz(path: Path_) -> SmplxMotion:
             file and the key).
     """
     path = Path(path)
-    try:
-        archive = np.load(path, allow_pickle=False)
-    except FileNotFoundError:
-        raise SmplxMotionError("file not found", path) from None
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise SmplxMotionError(f"not an npz archive of arrays ({exc})", path) from None
-    if not isinstance(archive, np.lib.npyio.NpzFile):
-        raise SmplxMotionError("a single .npy array, expected an npz archive of named arrays", path)
-    with archive:
-        missing = [key for key in REQUIRED_KEYS if key not in archive.files]
-        if missing:
-            raise SmplxMotionError(
-                f"missing key(s) {', '.join(missing)}; a BEAT2 motion file holds "
-                f"{', '.join(REQUIRED_KEYS)} (and expressions, model, gender)",
-                path,
-            )
-        arrays: dict[str, NDArray[Any]] = {}
-        for key in archive.files:
-            try:
-                arrays[key] = archive[key]
-            except ValueError as exc:  # an object array, which only a pickle could rebuild
-                raise SmplxMotionError(
-                    f"{key}: holds Python objects, which are not read (pickles run code): {exc}",
-                    path,
-                ) from None
-            except (OSError, zipfile.BadZipFile, EOFError) as exc:
-                raise SmplxMotionError(f"{key}: cannot be read (truncated?): {exc}", path) from None
+    arrays = read_arrays(
+        path,
+        SmplxMotionError,
+        required=REQUIRED_KEYS,
+        missing_note=f"; a BEAT2 motion file holds {', '.join(REQUIRED_KEYS)} (and expressions, "
+        "model, gender)",
+    )
     try:
         rate = np.asarray(arrays["mocap_frame_rate"], dtype=np.float64)
         if rate.size != 1:
@@ -167,6 +147,57 @@ def read_smplx_npz(path: Path_) -> SmplxMotion:
         )
     except SmplxMotionError as exc:
         raise SmplxMotionError(exc.message, path) from None
+
+
+def read_arrays(
+    path: Path,
+    error: type[InputFileError],
+    required: tuple[str, ...],
+    optional: tuple[str, ...] | None = None,
+    missing_note: str = "",
+    hint: str = "",
+) -> dict[str, NDArray[Any]]:
+    """The arrays of an npz archive, read without pickles: ``required`` and ``optional`` ones.
+
+    Args:
+        path: The archive.
+        error: The error to raise (naming ``path``).
+        required: Keys it must have.
+        optional: Keys read where present; None for every other key of the archive. Keys not
+            read are never loaded (a model file's object arrays among them).
+        missing_note: Appended to the message for missing required keys.
+        hint: Appended to every other message (what the file should be, where to get it).
+
+    Raises:
+        InputFileError: Of type ``error``: the file is missing, not an npz archive, lacks a
+            required key, or a key read holds Python objects or is truncated.
+    """
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise error(f"file not found{hint}", path) from None
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise error(f"not an npz archive of arrays ({exc}){hint}", path) from None
+    if not isinstance(archive, np.lib.npyio.NpzFile):
+        raise error(f"a single .npy array, expected an npz archive of named arrays{hint}", path)
+    with archive:
+        missing = [key for key in required if key not in archive.files]
+        if missing:
+            raise error(f"missing key(s) {', '.join(missing)}{missing_note}", path)
+        wanted = archive.files if optional is None else [*required, *optional]
+        arrays: dict[str, NDArray[Any]] = {}
+        for key in (k for k in wanted if k in archive.files):
+            try:
+                arrays[key] = archive[key]
+            except ValueError as exc:  # an object array, which only a pickle could rebuild
+                raise error(
+                    f"{key}: holds Python objects, which are not read (pickles run code): "
+                    f"{exc}{hint}",
+                    path,
+                ) from None
+            except (OSError, zipfile.BadZipFile, EOFError) as exc:
+                raise error(f"{key}: cannot be read (truncated?): {exc}{hint}", path) from None
+    return arrays
 
 
 def _numeric(values: NDArray[Any], key: str) -> NDArray[np.float64]:
