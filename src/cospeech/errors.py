@@ -127,3 +127,11 @@ class GenerationError(CospeechError, RuntimeError):
 
 class MotionError(CospeechError, ValueError):
     """Motion data does not fit the skeleton or representation it is used with."""
+
+
+class RetargetError(MotionError):
+    """Motion cannot be put on a character: no joint in common, or a map against the hierarchy."""
+
+
+class JointMapError(InputFileError):
+    """A joint map file (YAML) is malformed or names joints the skeletons do not have."""

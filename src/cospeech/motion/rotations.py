@@ -19,6 +19,8 @@ from scipy.spatial.transform import Rotation
 
 __all__ = [
     "axis_angle_to_matrix",
+    "entries_to_euler",
+    "euler_to_entries",
     "euler_to_matrix",
     "matrix_to_axis_angle",
     "matrix_to_euler",
@@ -56,8 +58,9 @@ _PLANES = {"X": (1, 2), "Y": (2, 0), "Z": (0, 1)}
 def euler_to_matrix(angles: Array, order: str, degrees: bool = True) -> Array:
     """``(..., k)`` intrinsic Euler angles in ``order`` (k axes) -> ``(..., 3, 3)``.
 
-    Composed here from the axes' elementary rotations (``R = R1 @ R2 @ R3``) rather than by
-    scipy, whose ``from_euler`` took a third of the time of reading a BEAT2 recording.
+    Three distinct axes (every BVH order) use the closed form; others are composed from the
+    axes' elementary rotations (``R = R1 @ R2 @ R3``). Neither goes through scipy, whose
+    ``from_euler`` took a third of the time of reading a BEAT2 recording.
     """
     order = _check_order(order)
     values = np.asarray(angles, dtype=np.float64)
@@ -66,6 +69,8 @@ def euler_to_matrix(angles: Array, order: str, degrees: bool = True) -> Array:
             f"expected (..., {len(order)}) angles for order {order!r}, got {values.shape}"
         )
     radians = np.radians(values) if degrees else values
+    if len(set(order)) == 3:
+        return _tait_bryan_matrix(radians, order)
     cos, sin = np.cos(radians), np.sin(radians)
     out: Array | None = None
     for k, axis in enumerate(order):
@@ -80,15 +85,83 @@ def euler_to_matrix(angles: Array, order: str, degrees: bool = True) -> Array:
     return out
 
 
+def _axes(order: str) -> tuple[list[int], float]:
+    """The axes of a three-axis order as indices, and +1 for a cyclic order (XYZ, YZX, ZXY)."""
+    axes = ["XYZ".index(a) for a in order]
+    return axes, 1.0 if (axes[1] - axes[0]) % 3 == 1 else -1.0
+
+
+def _tait_bryan_matrix(radians: Array, order: str) -> Array:
+    entries = euler_to_entries(np.moveaxis(radians, -1, 0), order, degrees=False)
+    return np.ascontiguousarray(np.moveaxis(entries, (0, 1), (-2, -1)))
+
+
+def euler_to_entries(angles: Array, order: str, degrees: bool = True) -> Array:
+    """Angles first ``(3, ...)`` in a three-axis ``order`` -> matrix entries first ``(3, 3, ...)``.
+
+    The layout for batched work on many small rotations: each entry is one contiguous array,
+    and products are ``np.einsum("il...,lj...->ij...", a, b)``, several times faster than
+    ``matmul`` on stacks of 3x3 matrices. ``Ri(a) @ Rj(b) @ Rk(c)`` is written out as the XYZ
+    product with its axes relabelled: a rotation for a cyclic order; for the others a
+    reflection, under which each elementary rotation turns the other way, hence the sign.
+    """
+    axes, sign = _axes(_check_order(order))
+    values = np.asarray(angles, dtype=np.float64)
+    radians = np.radians(values) if degrees else values
+    a, b, c = sign * radians[0], sign * radians[1], sign * radians[2]
+    ca, sa, cb, sb, cc, sc = np.cos(a), np.sin(a), np.cos(b), np.sin(b), np.cos(c), np.sin(c)
+    xyz = (
+        (cb * cc, -cb * sc, sb),
+        (sa * sb * cc + ca * sc, ca * cc - sa * sb * sc, -sa * cb),
+        (sa * sc - ca * sb * cc, ca * sb * sc + sa * cc, ca * cb),
+    )
+    out = np.empty((3, 3, *a.shape))
+    for r in range(3):
+        for s in range(3):
+            out[axes[r], axes[s]] = xyz[r][s]
+    return out
+
+
+def entries_to_euler(entries: Array, order: str, degrees: bool = True) -> Array:
+    """Matrix entries first ``(3, 3, ...)`` -> angles first ``(3, ...)`` in a three-axis order.
+
+    The inverse of :func:`euler_to_entries`, with :func:`matrix_to_euler`'s ranges; within
+    1e-7 of gimbal lock scipy's decomposition (the last angle zero) is taken.
+    """
+    (i, j, k), sign = _axes(_check_order(order))
+    m = np.asarray(entries, dtype=np.float64)
+    middle = np.clip(sign * m[i, k], -1.0, 1.0)
+    out = np.stack(
+        [
+            np.arctan2(-sign * m[j, k], m[k, k]),
+            np.arcsin(middle),
+            np.arctan2(-sign * m[i, j], m[i, i]),
+        ]
+    )
+    locked = np.abs(middle) > 1 - 1e-7
+    if locked.any():
+        matrices = np.moveaxis(m[:, :, locked], -1, 0)
+        out[:, locked] = _scipy_euler(matrices, order, degrees=False).T
+    return np.degrees(out) if degrees else out
+
+
 def matrix_to_euler(matrix: Array, order: str, degrees: bool = True) -> Array:
     """``(..., 3, 3)`` -> ``(..., 3)`` intrinsic Euler angles in ``order`` (three axes).
 
     The first and last angles lie in [-180, 180], the middle one in [-90, 90] (Tait-Bryan) or
-    [0, 180] (proper Euler orders).
+    [0, 180] (proper Euler orders). Three distinct axes use the closed form, except within
+    1e-7 of gimbal lock, where scipy's decomposition (the last angle zero) is taken.
     """
     order = _check_order(order)
     if len(order) != 3:
         raise ValueError(f"matrix_to_euler needs three axes, got {order!r}")
+    if len(set(order)) == 3:
+        entries = np.moveaxis(np.asarray(matrix, dtype=np.float64), (-2, -1), (0, 1))
+        return np.moveaxis(entries_to_euler(entries, order, degrees), 0, -1)
+    return _scipy_euler(matrix, order, degrees)
+
+
+def _scipy_euler(matrix: Array, order: str, degrees: bool) -> Array:
     with np.errstate(invalid="ignore"):
         return _apply(
             matrix,
