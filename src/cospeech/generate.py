@@ -41,6 +41,7 @@ from cospeech.motion import Motion, MotionRepresentation
 from cospeech.motion.files import MOTION_SUFFIXES, write_motion
 
 if TYPE_CHECKING:
+    from cospeech.motion.retarget import Character
     from cospeech.stream import MotionStream
 
 __all__ = [
@@ -167,6 +168,8 @@ class Generator(CodecBackend):
         word_vectors: Path_ | None = None,
         smoothing: tuple[int, int] | str | None = "model",
         output_fps: float | None = None,
+        character: Character | Path_ | None = None,
+        joint_map: Mapping[str, str | None] | Path_ | None = None,
         **options: Any,
     ) -> Generator:
         """A generator of a checkpoint already read.
@@ -178,7 +181,12 @@ class Generator(CodecBackend):
                 checkpoint only refers to one (large vocabularies are not embedded).
             smoothing: ``"model"`` for the checkpoint's (the recipe's ``model.smoothing``), a
                 ``(window, order)``, or None.
-            output_fps: The frame rate of the motion returned (None: the model's).
+            output_fps: The frame rate of the motion returned (None: the model's, or the
+                character file's with a ``character``).
+            character: A character to put the motion on (its BVH file, or a
+                :class:`~cospeech.motion.retarget.Character`), streams included; None for the
+                model's skeleton.
+            joint_map: The character's joint pairs replacing the ones found, or a YAML map.
             **options: ``prenet_dropout``, ``seed``, ``device``, ``batch_size``, ``quantize``,
                 ``options`` (the family's generation options), as :class:`Generator` takes.
         """
@@ -186,6 +194,8 @@ class Generator(CodecBackend):
             options["device"] = torch_device(options["device"])
         model = checkpoint.build_network()
         codec = checkpoint.codec(word_vectors, smoothing, output_fps)
+        if character is not None:
+            codec.put_on(character, joint_map)
         generator = cls.__new__(cls)
         generator._setup(model, codec, source=checkpoint.source, **options)
         return generator
@@ -201,7 +211,7 @@ class Generator(CodecBackend):
             word_vectors: A ``.vec``/``.bin`` file for the transcript features, when the
                 checkpoint only refers to one (large vocabularies are not embedded).
             **options: Other arguments of :meth:`from_inference` (``device``, ``smoothing``,
-                ``output_fps``, ...); ``smoothing`` defaults to the checkpoint's.
+                ``output_fps``, ``character``, ...); ``smoothing`` defaults to the checkpoint's.
 
         Raises:
             CheckpointError: If the checkpoint is unreadable, lacks the bundle (not trained
@@ -330,6 +340,8 @@ class Generator(CodecBackend):
         out = Path(out)
         if suffix not in MOTION_SUFFIXES:
             raise MotionError(f"suffix {suffix!r}: expected one of {', '.join(MOTION_SUFFIXES)}")
+        if suffix == ".npz" and self.codec.retargeter is not None:
+            raise MotionError("motion on a character is written as .bvh, not SMPL-X .npz")
         out.mkdir(parents=True, exist_ok=True)
         todo = [item for item in items if not (out / f"{item.label}{suffix}").is_file()]
         written = []

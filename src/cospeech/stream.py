@@ -18,8 +18,9 @@ chunk, so the frames are :meth:`Generator.generate`'s on the whole recording, to
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
-from typing import BinaryIO
+from collections.abc import Iterator, Mapping
+from os import PathLike
+from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 import torch
@@ -29,8 +30,11 @@ from cospeech.errors import GenerationError
 from cospeech.features.streaming import FeatureStream
 from cospeech.inference import MotionCodec
 from cospeech.models import NetworkStream
-from cospeech.motion import Motion
+from cospeech.motion import Motion, Skeleton
 from cospeech.motion.postprocess import SavgolStream
+
+if TYPE_CHECKING:
+    from cospeech.motion.retarget import Character, RetargetStream
 
 __all__ = ["PCM_FORMATS", "MotionStream", "paced_chunks", "pcm_chunks"]
 
@@ -45,6 +49,11 @@ class MotionStream:
         speaker: Zero-based speaker index, or None.
         name: For messages.
         device: Where the network runs.
+        character: A character (its BVH file, or a loaded
+            :class:`~cospeech.motion.retarget.Character`) to put the frames on as they are
+            decided, at the model's rate; None for the codec's (:meth:`MotionCodec.put_on
+            <cospeech.inference.MotionCodec.put_on>`), if any.
+        joint_map: Its joint pairs replacing the ones found, or a YAML map file of them.
 
     Raises:
         FeatureError: A feature needs the whole recording (a transcript, Praat's pitch).
@@ -58,6 +67,8 @@ class MotionStream:
         speaker: int | None = None,
         name: str = "stream",
         device: str | torch.device = "cpu",
+        character: Character | str | PathLike[str] | None = None,
+        joint_map: Mapping[str, str | None] | str | PathLike[str] | None = None,
     ) -> None:
         if codec.output_fps is not None:
             raise GenerationError(
@@ -73,6 +84,19 @@ class MotionStream:
         self.smoothing = None if codec.smoothing is None else SavgolStream(*codec.smoothing)
         self.fps = self.features.fps
         self.name = name
+        retargeter = codec.retargeter
+        if character is not None:
+            from cospeech.motion.retarget import Retargeter
+
+            retargeter = Retargeter(codec.representation.skeleton, character, joint_map, fps=0)
+        self.retarget: RetargetStream | None = None if retargeter is None else retargeter.stream()
+
+    @property
+    def skeleton(self) -> Skeleton:
+        """The skeleton of the frames: the character's, or the model's."""
+        if self.retarget is not None:
+            return self.retarget.retargeter.target
+        return self.codec.representation.skeleton
 
     @property
     def lookahead_seconds(self) -> float:
@@ -110,7 +134,8 @@ class MotionStream:
             if final:
                 smoothed.append(self.smoothing.finish())
             data = np.concatenate(smoothed).reshape(-1, self.codec.out_dim) if smoothed else data
-        return self.codec.decode(data)
+        motion = self.codec.decode(data)
+        return motion if self.retarget is None else self.retarget.push(motion)
 
 
 #: Raw PCM sample formats ``cospeech stream`` reads: name -> numpy dtype and full scale.

@@ -15,6 +15,7 @@ from cospeech.cli.base import (
     load_generator,
     speaker_note,
 )
+from cospeech.cli.retarget import add_character_options, put_on_character
 from cospeech.errors import ConfigError, InputFileError, UsageError
 from cospeech.options import SEED, count, output_file, output_folder, real
 
@@ -67,6 +68,7 @@ def add_parser(sub: Subparsers) -> None:
         help="SMPL-X model file, for BVH of a model trained without one (default: "
         "$COSPEECH_SMPLX_MODEL)",
     )
+    add_character_options(p)
     p.add_argument("--word-vectors", help="the .vec/.bin file, if the checkpoint only names it")
     p.add_argument("--device", default="cpu", help="torch device (default: %(default)s)")
     p.add_argument("--batch-size", type=count(1, 4096), default=16, help="clips decoded together")
@@ -119,6 +121,8 @@ def run(args: argparse.Namespace) -> int:
         suffix = motion_suffix(out) if out.suffix else ".bvh"  # a bare name: BVH, as always
         if args.format is not None and f".{args.format}" != suffix:
             raise UsageError(f"--format {args.format} and -o {out.name}: a file's suffix says it")
+    if args.character is not None and suffix != ".bvh":
+        raise UsageError(f"--character writes the character's BVH, not {suffix}")
     generator = load_generator(
         args,
         on,
@@ -131,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
         output_fps=args.fps,
     )
     prepare_output(generator.codec.representation, suffix, args.smplx_model)  # before generating
+    put_on_character(args, generator.codec, args.quiet)
     who = speaker_note(args)
     if folder:
         written = generator.generate_to_folder(items, out, not args.quiet, suffix)

@@ -25,6 +25,7 @@ from cospeech.cli import (
     listing,
     preprocess,
     render,
+    retarget,
     stream,
     synthetic,
 )
@@ -37,7 +38,7 @@ __all__ = ["COMMANDS", "build_parser", "main"]
 #: Lightning's subcommands come after the demo.
 COMMANDS = (
     demo, generate, export, stream, evaluate, leaderboard, render, listing, bvh_info, convert,
-    preprocess, synthetic,
+    retarget, preprocess, synthetic,
 )  # fmt: skip
 
 

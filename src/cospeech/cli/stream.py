@@ -16,6 +16,7 @@ from cospeech.cli.base import (
     load_generator,
     speaker_note,
 )
+from cospeech.cli.retarget import add_character_options, put_on_character
 from cospeech.errors import (
     CospeechError,
     OutputError,
@@ -39,7 +40,8 @@ def add_parser(sub: Subparsers) -> None:
         "(cospeech fit --config realtime). Audio: raw PCM on standard input (mono, the "
         "checkpoint's sample rate, --pcm), e.g. `arecord -f S16_LE -r 44100 -c 1 | cospeech "
         "stream --checkpoint X`, or --wav FILE (played at real time with --realtime). Motion: BVH "
-        "on standard output or -o FILE, frame by frame. A file is written in place with its "
+        "on standard output or -o FILE, frame by frame (on your own skeleton with --character). "
+        "A file is written in place with its "
         "frame count kept up to date, a valid BVH between two writes; a pipe gets the header "
         "without its Frames line, then a line per frame. Ctrl-C ends the stream with the "
         "frames so far.",
@@ -66,6 +68,7 @@ def add_parser(sub: Subparsers) -> None:
     p.add_argument(
         "--rate", type=count(1000, 384_000), help="standard input's sample rate (the checkpoint's)"
     )
+    add_character_options(p)
     p.add_argument("--device", default="cpu", help="torch device (default: %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no messages but errors")
     add_family_options(p)
@@ -90,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
     on = device(args)
     out = None if args.out in (None, "-") else output_file(args.out, "-o/--out")
     generator = load_generator(args, on)
+    put_on_character(args, generator.codec, args.quiet)
     rate = generator.sample_rate
     if args.wav is None and args.rate is not None and args.rate != rate:
         raise UsageError(
@@ -114,7 +118,17 @@ def run(args: argparse.Namespace) -> int:
             f"{speaker_note(args)}",
             file=sys.stderr,
         )
-    skeleton = generator.representation.skeleton
+    skeleton = stream.skeleton
+    if stream.retarget is not None and not args.quiet:
+        from cospeech.motion.resample import same_rate
+
+        character = stream.retarget.retargeter.character
+        if not same_rate(character.fps, stream.fps):
+            print(
+                f"{character.name} is at {character.fps:g} fps; a stream keeps the model's "
+                f"{stream.fps:g} fps, each frame written as it is decided",
+                file=sys.stderr,
+            )
     with contextlib.ExitStack() as files:
         if out is None:
             target = sys.stdout.buffer

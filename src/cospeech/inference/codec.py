@@ -8,25 +8,30 @@ the same everywhere::
     clip      --features()-->   (T, in_dim) normalised float32        the network's input
     (T, C)    --unnormalized()-> the representation's units, checked finite
               --to_motion()-->  smoothed, decoded to the skeleton, at the output rate
+                                (on the user's character, after put_on())
 """
 
 from __future__ import annotations
 
 import dataclasses
 import warnings
-from typing import Any
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from cospeech.bundle import bundle_pipeline, bundle_representation, finite_vector
 from cospeech.data.clip import FPS, SAMPLE_RATE, Clip
-from cospeech.errors import CheckpointError, GenerationError
+from cospeech.errors import CheckpointError, GenerationError, MotionError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.inference.inputs import GenerationInput, Path_
 from cospeech.motion import Motion, MotionRepresentation
 from cospeech.motion.postprocess import savgol_smooth
 from cospeech.motion.resample import check_fps, resample, same_rate
+
+if TYPE_CHECKING:
+    from cospeech.motion.retarget import Character, Retargeter
 
 __all__ = ["MotionCodec", "decode_output"]
 
@@ -82,6 +87,8 @@ class MotionCodec:
         self.sample_rate = sample_rate
         self.fps = fps
         self.output_fps = None if output_fps is None else check_fps(output_fps, "output fps")
+        #: Puts the motion on a character (:meth:`put_on`), or None for the model's skeleton.
+        self.retargeter: Retargeter | None = None
 
     @classmethod
     def from_bundle(
@@ -151,6 +158,38 @@ class MotionCodec:
                 f"the feature pipeline has {self.in_dim} columns, the model takes {in_dim}", source
             )
 
+    def put_on(
+        self,
+        character: Character | Path_,
+        joint_map: Mapping[str, str | None] | Path_ | None = None,
+    ) -> Retargeter:
+        """Motion from now on goes on ``character`` (a BVH file of it, or a loaded one).
+
+        The motion comes at the output rate when one is set, else at the character file's.
+
+        Args:
+            character: The character (:class:`~cospeech.motion.retarget.Character`) or its BVH.
+            joint_map: Pairs replacing the ones found, or a YAML map file of them.
+
+        Raises:
+            MotionError: The model's skeleton has unknown offsets (SMPL-X motion trained
+                without the model file: give the representation the file's offsets first,
+                :func:`~cospeech.motion.files.supply_offsets`).
+            RetargetError: No joint in common, or a map against the hierarchies.
+        """
+        from cospeech.motion.retarget import Retargeter
+        from cospeech.motion.smplx import has_offsets
+
+        skeleton = self.representation.skeleton
+        if not has_offsets(skeleton):
+            raise MotionError(
+                "the model's skeleton is SMPL-X's without its offsets (trained without the model "
+                "file): retargeting needs them; give the SMPL-X model file (--smplx-model, or "
+                "$COSPEECH_SMPLX_MODEL)"
+            )
+        self.retargeter = Retargeter(skeleton, character, joint_map, fps=self.output_fps)
+        return self.retargeter
+
     # -- in -------------------------------------------------------------------------------------
     def clip(self, item: GenerationInput) -> Clip:
         """The clip of an input, loaded at the pipeline's sample rate and the model's frame rate.
@@ -211,6 +250,8 @@ class MotionCodec:
         """
         data = self.unnormalized(values, name)
         motion = decode_output(data, self.representation, self.smoothing, self.fps)
+        if self.retargeter is not None:  # at the output rate, or the character's
+            return self.retargeter(motion)
         return motion if self.output_fps is None else resample(motion, self.output_fps)
 
     def decode(self, data: NDArray[np.floating]) -> Motion:

@@ -49,8 +49,11 @@ def check_fps(fps: float, what: str = "fps") -> float:
 
 
 def same_rate(a: float, b: float) -> bool:
-    """Whether two frame rates are the same (to the precision a BVH ``Frame Time`` keeps)."""
-    return abs(a - b) <= 1e-6 * max(a, b)
+    """Whether two frame rates are the same (to the precision a BVH ``Frame Time`` keeps).
+
+    A frame time written with six decimals (``0.033333``) is 30 fps.
+    """
+    return abs(a - b) <= 1e-6 * max(a, b) or abs(1 / a - 1 / b) <= 5e-7
 
 
 def resample(motion: Motion, fps: float) -> Motion:
