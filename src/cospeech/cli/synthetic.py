@@ -6,7 +6,7 @@ import argparse
 
 from cospeech.cli.base import Subparsers
 from cospeech.errors import UsageError
-from cospeech.options import SEED, count, output_folder, real
+from cospeech.options import SEED, count, output_file, output_folder, real
 
 __all__ = ["add_parser", "run"]
 
@@ -31,7 +31,13 @@ def add_parser(sub: Subparsers) -> None:
         action="store_true",
         help="GENEA 2023's dyadic layout: a main agent that listens to an interlocutor",
     )
-    p.add_argument("--out", required=True, help="destination folder")
+    p.add_argument(
+        "--character",
+        choices=("genea", "smplx", "mixamo", "biped", "plain", "unreal"),  # EXAMPLE_CHARACTERS
+        help="instead of a corpus, write an example character of that naming scheme to --out "
+        "(a .bvh file), to try `cospeech retarget` with",
+    )
+    p.add_argument("--out", required=True, help="destination folder (a .bvh with --character)")
     p.add_argument("--train", type=count(0, 10**4), default=6, help="training clips")
     p.add_argument("--val", type=count(0, 10**4), default=2, help="validation clips")
     p.add_argument(
@@ -56,6 +62,8 @@ def run(args: argparse.Namespace) -> int:
     """Runs ``cospeech synthetic``; returns the exit status."""
     from cospeech.data.synthetic import write_synthetic_corpus, write_synthetic_dyadic_corpus
 
+    if args.character is not None:
+        return _character(args)
     if args.layout == "beat2":
         return _beat2(args)
     output_folder(args.out, "--out")
@@ -97,4 +105,17 @@ def _beat2(args: argparse.Namespace) -> int:
         f"{root}, with a synthetic SMPL-X model file ({root / MODEL_FILE}) and stand-ins of the "
         f"leaderboard's evaluator files in {standins} (random: for trials, not for numbers)"
     )
+    return 0
+
+
+def _character(args: argparse.Namespace) -> int:
+    """``--character NAME``: an example character's rest pose, one frame, as BVH."""
+    from cospeech.motion.retarget.examples import write_example_character
+
+    out = output_file(args.out, "--out")
+    if out.suffix.lower() != ".bvh":
+        raise UsageError(f"--out {out.name}: --character writes a .bvh file")
+    fps = 30.0 if args.fps is None else args.fps
+    skeleton = write_example_character(args.character, out, fps)
+    print(f"wrote {out}: the {args.character} example character, {skeleton.n_joints} joints")
     return 0

@@ -62,7 +62,7 @@ class _Builder:
                 offsets[j] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ offsets[j]
         if up_z is not None:
             offsets = np.asarray([up_z(o) for o in offsets])
-        offsets = offsets * units
+        offsets = offsets * units + 0.0  # no -0 in the file
         rotations = tuple(f"{axis}rotation" for axis in order)
         channels = tuple(
             (*_POSITIONS, *rotations) if p < 0 or every_joint_moves else rotations
@@ -231,7 +231,7 @@ def _unreal() -> Skeleton:
     _humanoid(
         b,
         name,
-        spine=4,
+        spine=5,
         neck=1,
         fingers=_FINGERS,
         segments=3,

@@ -350,7 +350,8 @@ def read_joint_map(
 
 
 def _unknown(what: str, name: str, skeleton: Skeleton, where: str) -> str:
-    near = difflib.get_close_matches(name, skeleton.names, n=3)
+    tail = [n for n in skeleton.names if n.lower().endswith(name.lower())]  # a prefix left out
+    near = tail[:3] or difflib.get_close_matches(name, skeleton.names, n=3)
     hint = (
         f"; nearest: {', '.join(near)}"
         if near
