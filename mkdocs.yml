@@ -29,6 +29,7 @@ nav:
   - Data: data.md
   - Model: model.md
   - Model families: families.md
+  - Your own character: character.md
   - Live speech and game engines: avatars.md
   - Development: development.md
   - API reference: api.md

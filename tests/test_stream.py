@@ -193,3 +193,69 @@ def test_the_avatar_pages_streaming_snippet_runs(live, monkeypatch, tmp_path):
     chunks = np.array_split(clip.audio, 200)
     exec(code, {"microphone_chunks": lambda: iter(chunks), "avatar": Avatar()})
     assert sum(len(p) for p in played) == clip.n_frames
+
+
+@pytest.fixture(scope="module")
+def mixamo(tmp_path_factory):
+    from cospeech.motion.retarget.examples import write_example_character
+
+    path = tmp_path_factory.mktemp("character") / "mixamo.bvh"
+    write_example_character("mixamo", path, fps=24.0)
+    return path
+
+
+def test_generation_and_streams_end_on_the_character(live, mixamo):
+    from cospeech.motion.retarget import Character, Retargeter
+
+    clip, generator, _, ckpt = live
+    whole = generator.generate(clip)
+    on = Generator.from_checkpoint(ckpt, character=mixamo)
+    generated = on.generate(clip)
+    character = Character.read(mixamo)
+    assert generated.skeleton == character.skeleton and generated.fps == pytest.approx(24.0)
+    expected = Retargeter(whole.skeleton, character)(whole)
+    np.testing.assert_allclose(generated.channels, expected.channels, atol=1e-9)
+    # A stream puts each decided frame on the character, at the model's rate.
+    pieces = list(on.stream(np.array_split(clip.audio, 60), clip.speaker))
+    streamed = np.concatenate([p.channels for p in pieces])
+    assert pieces[0].skeleton == character.skeleton
+    at_model_rate = Retargeter(whole.skeleton, character, fps=0)(whole)
+    np.testing.assert_allclose(
+        joint_positions_of(pieces, character.skeleton),
+        joint_positions_of([at_model_rate], character.skeleton),
+        atol=5e-2,  # the stream's float32 features against the whole clip's, as above
+    )
+    assert streamed.shape == at_model_rate.channels.shape
+
+
+def joint_positions_of(pieces, skeleton):
+    from cospeech.motion import Motion
+    from cospeech.motion.kinematics import joint_positions
+
+    return joint_positions(Motion(skeleton, np.concatenate([p.channels for p in pieces])))
+
+
+def test_the_commands_take_a_character(live, mixamo, tmp_path, capsys):
+    from cospeech.cli import main
+
+    _, _, item, ckpt = live
+    done = run_cli("generate", "--checkpoint", ckpt, "--wav", item.wav, "--speaker", item.speaker,
+                   "--character", mixamo, "-o", tmp_path / "g.bvh")  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert b"52 of 63 joints follow the source" in done.stderr
+    generated = read_bvh(tmp_path / "g.bvh")
+    assert generated.skeleton.n_joints == 63 and generated.fps == pytest.approx(24.0)
+    argv = ["stream", "--checkpoint", str(ckpt), "--wav", str(item.wav), "--speaker",
+            str(item.speaker), "--character", str(mixamo), "-o", str(tmp_path / "s.bvh")]  # fmt: skip
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "mixamo.bvh is at 24 fps; a stream keeps the model's 30 fps" in err
+    streamed = read_bvh(tmp_path / "s.bvh")
+    assert streamed.skeleton.n_joints == 63 and streamed.n_frames == 599
+    argv = ["generate", "--checkpoint", str(ckpt), "--wav", str(item.wav), "--character",
+            str(mixamo), "-o", str(tmp_path / "g.npz")]  # fmt: skip
+    assert main(argv) == 2
+    assert "--character writes the character's BVH, not .npz" in capsys.readouterr().err
+    assert main([*argv[:-1], str(tmp_path / "x.bvh"), "--map", str(tmp_path / "none.yaml")]) == 1
+    assert "none.yaml: cannot read the map" in capsys.readouterr().err
+    assert not (tmp_path / "x.bvh").exists()

@@ -326,5 +326,5 @@ def test_the_commands_refusals_are_one_line_and_write_nothing(tmp_path, capsys, 
 def test_a_bvh_reader_error_for_a_target_that_is_not_bvh(tmp_path):
     path = tmp_path / "char.fbx"
     path.write_bytes(b"\x00\x01binary")
-    with pytest.raises(BVHError, match="char.fbx"):
+    with pytest.raises(BVHError, match=r"char\.fbx"):
         Character.read(path)

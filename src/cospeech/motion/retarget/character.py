@@ -9,11 +9,14 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from cospeech.errors import MotionError
+from cospeech.errors import BVHError, MotionError
 from cospeech.motion.bvh import read_bvh
 from cospeech.motion.skeleton import Skeleton
 
 __all__ = ["Character"]
+
+# Files people have their characters in, which are not BVH.
+_OTHER_FORMATS = {".fbx", ".glb", ".gltf", ".dae", ".blend", ".obj", ".usd", ".usdz", ".vrm"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,7 +50,17 @@ class Character:
             BVHError: The file is not a readable BVH, naming its line.
             MotionError: ``rest_frame`` is not one of its frames.
         """
-        motion = read_bvh(path)
+        try:
+            motion = read_bvh(path)
+        except BVHError as exc:
+            if Path(path).suffix.lower() not in _OTHER_FORMATS:
+                raise
+            raise BVHError(
+                f"{exc.message}; a character is read from BVH: export its skeleton as BVH "
+                "first (Blender: File > Export > Motion Capture (.bvh))",
+                exc.path,
+                exc.line,
+            ) from None
         rest = None
         if rest_frame is not None:
             if not 0 <= rest_frame < motion.n_frames:

@@ -205,10 +205,12 @@ class Retargeter:
         self._source_fk = _SourceKinematics(source, self._needed(s_joints))
         at = self._source_fk.where
         self._fk_slots = np.asarray([at[j] for j in s_joints], dtype=np.int64)
-        self._fk_chain = (
-            self._fk_slots[self._primary[0]],
-            np.asarray([at[int(j)] for j in self._primary[1]], dtype=np.int64),
-        )
+        # The vectors a frame needs: each chain bone's, and the anchor's position (the last).
+        spans: list[tuple[int | None, int]] = [
+            (s_joints[int(m)], int(j))
+            for m, j in zip(self._primary[0], self._primary[1], strict=True)
+        ]
+        self._source_fk.prepare_spans([*spans, (None, s_joints[0])])
         self._turn_axes = not np.array_equal(self.axes, _EYE)
         # Euler groups of the paired target joints.
         groups: dict[str, tuple[list[int], list[list[int]]]] = {}
@@ -247,7 +249,6 @@ class Retargeter:
             path.append(j)
             j = int(target.parents[j])
         carrier = next((j for j in reversed(path) if target.position_columns(j) is not None), None)
-        self._fk_anchor = self._source_fk.where[anchor_s]
         self._anchor_rest = s_pos[anchor_s]
         self._carrier = carrier
         if carrier is None:
@@ -283,9 +284,8 @@ class Retargeter:
         """
         self._check(motion)
         channels = self.solve(motion.channels)
-        channels[:, self._rotation_columns] = np.unwrap(
-            channels[:, self._rotation_columns], period=360.0, axis=0
-        )
+        cols = self._rotation_columns
+        channels[:, cols] = _unwrap(channels[:, cols], None)
         out = Motion(self.target, channels, motion.frame_time)
         if self.fps is not None and not same_rate(self.fps, out.fps):
             out = resample(out, self.fps)
@@ -298,7 +298,7 @@ class Retargeter:
     def _check(self, motion: Motion) -> None:
         from cospeech.errors import MotionError
 
-        if not motion.skeleton.same_structure(self.source):
+        if motion.skeleton is not self.source and not motion.skeleton.same_structure(self.source):
             raise MotionError(
                 f"motion of {motion.skeleton.n_joints} joints is not on the skeleton this "
                 f"retargeter was made for ({self.source.n_joints} joints, "
@@ -319,13 +319,13 @@ class Retargeter:
 
     def _solve(self, channels: Array, out: Array) -> Array:
         # Rotations are entries first, (3, 3, joints, frames): see rotations.euler_to_entries.
-        rotations, positions = self._source_fk(channels)
+        rotations, translations = self._source_fk(channels)
+        spans = self._source_fk.spans(rotations, translations)  # (3, P + 1, F)
         turn = np.einsum("ilmf,ljm->ijmf", rotations[:, :, self._fk_slots], self._align)
         prim, _, u, _ = self._primary
         if len(prim):
             now = np.einsum("ijpf,jp->ipf", turn[:, :, prim], u)
-            upper, lower = self._fk_chain
-            want = positions[:, lower] - positions[:, upper]
+            want = spans[:, :-1]
             turn[:, :, prim] = np.einsum("ilpf,ljpf->ijpf", _swing(now, want), turn[:, :, prim])
         if self._turn_axes:  # into the target's world
             turn = np.einsum("li,lmnf,mj->ijnf", self.axes, turn, self.axes)
@@ -337,7 +337,7 @@ class Retargeter:
         for order, slots, columns in self._euler:
             out[:, columns] = entries_to_euler(local[:, :, slots], order).T
         if self._carrier is not None:
-            moved = positions[:, self._fk_anchor] - self._anchor_rest[:, None]
+            moved = spans[:, -1] - self._anchor_rest[:, None]
             shift = self.scale * (self._carrier_rotation @ moved)
             out[:, self._carrier_columns] = out[:, self._carrier_columns] + shift.T
         return out
@@ -385,13 +385,7 @@ class RetargetStream:
         channels = r.solve(motion.channels)
         if len(channels):
             cols = r._rotation_columns
-            angles = channels[:, cols]
-            if self._last is not None:
-                angles = np.unwrap(
-                    np.concatenate([self._last[None], angles]), period=360.0, axis=0
-                )[1:]
-            else:
-                angles = np.unwrap(angles, period=360.0, axis=0)
+            angles = _unwrap(channels[:, cols], self._last)
             channels[:, cols] = angles
             self._last = angles[-1].copy()
         return Motion(r.target, channels, motion.frame_time)
@@ -412,6 +406,7 @@ class _SourceKinematics:
         order = sorted(joints, key=lambda j: (depth[j], j))
         #: Where each needed joint lies in the arrays returned.
         self.where = {j: k for k, j in enumerate(order)}
+        self.parent_of = parents
         self.n = len(order)
         self.levels: list[tuple[int, int, NDArray[np.int64]]] = []
         for d in range(max(depth.values(), default=-1) + 1):
@@ -432,8 +427,45 @@ class _SourceKinematics:
         self.moving = np.asarray([k for k, _ in moving], dtype=np.int64)
         self.moving_columns = np.asarray([c for _, c in moving], dtype=np.int64).reshape(-1, 3)
 
+    def prepare_spans(self, spans: list[tuple[int | None, int]]) -> None:
+        """Sets the vectors :meth:`spans` gives.
+
+        Each is from joint ``upper`` to its descendant ``lower`` (skeleton indices), or with
+        ``upper`` None the position of ``lower``.
+        """
+        rotated: list[tuple[int, int, int]] = []  # (span, rotation of, translation of)
+        rooted: list[tuple[int, int]] = []  # (span, translation of a root)
+        for v, (upper, lower) in enumerate(spans):
+            j = lower
+            while j >= 0 and j != upper:
+                parent = self.parent_of[j]
+                if parent < 0:
+                    rooted.append((v, self.where[j]))
+                else:
+                    rotated.append((v, self.where[parent], self.where[j]))
+                j = parent
+        self._rotated = (
+            np.asarray([t[1] for t in rotated], dtype=np.int64),
+            np.asarray([t[2] for t in rotated], dtype=np.int64),
+            np.eye(len(spans))[[t[0] for t in rotated]].T.reshape(len(spans), -1),
+        )
+        self._rooted = (
+            np.asarray([t[1] for t in rooted], dtype=np.int64),
+            np.eye(len(spans))[[t[0] for t in rooted]].T.reshape(len(spans), -1),
+        )
+
+    def spans(self, rotations: Array, translations: Array) -> Array:
+        """``(3, V, F)``: each prepared span, a sum of its joints' rotated translations."""
+        p, j, into = self._rotated
+        terms = np.einsum("ijtf,jtf->itf", rotations[:, :, p], translations[:, j])
+        out: Array = np.einsum("itf,vt->ivf", terms, into)
+        roots, into_root = self._rooted
+        if len(roots):
+            out += np.einsum("itf,vt->ivf", translations[:, roots], into_root)
+        return out
+
     def __call__(self, channels: Array) -> tuple[Array, Array]:
-        """World rotations ``(3, 3, N, F)`` (entries first), positions ``(3, N, F)``.
+        """World rotations ``(3, 3, N, F)`` (entries first), local translations ``(3, N, F)``.
 
         Joint ``j`` of the skeleton is at ``where[j]``.
         """
@@ -446,15 +478,22 @@ class _SourceKinematics:
         trans[:] = self.offsets.T[:, :, None]
         trans[:, self.moving] = channels[:, self.moving_columns].T
         rot = np.empty_like(local)
-        pos = np.empty_like(trans)
-        for level, (lo, hi, above) in enumerate(self.levels):
-            if level == 0:
-                rot[:, :, lo:hi], pos[:, lo:hi] = local[:, :, lo:hi], trans[:, lo:hi]
-                continue
-            parent = rot[:, :, above]
-            rot[:, :, lo:hi] = np.einsum("ilnf,ljnf->ijnf", parent, local[:, :, lo:hi])
-            pos[:, lo:hi] = np.einsum("ijnf,jnf->inf", parent, trans[:, lo:hi]) + pos[:, above]
-        return rot, pos
+        lo, hi, _ = self.levels[0]
+        rot[:, :, lo:hi] = local[:, :, lo:hi]
+        for lo, hi, above in self.levels[1:]:  # each level from the one before it
+            np.einsum("ilnf,ljnf->ijnf", rot[:, :, above], local[:, :, lo:hi], out=rot[:, :, lo:hi])
+        return rot, trans
+
+
+def _unwrap(angles: Array, last: Array | None) -> Array:
+    """``(F, K)`` angles (degrees) moved by whole turns to within half a turn of the frame before.
+
+    ``last`` is the frame before the first (a stream's), or None.
+    """
+    before = angles[:1] if last is None else last[None]
+    steps = np.diff(angles, axis=0, prepend=before)
+    turns = np.cumsum(np.round(steps / 360.0), axis=0)
+    return angles - 360.0 * turns
 
 
 def _swing(a: Array, b: Array) -> Array:
