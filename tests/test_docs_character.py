@@ -1,4 +1,4 @@
-"""docs/character.md, run: its bash blocks in order, its console lines and its Python, as a user would.
+"""docs/character.md, run: its bash blocks in order, its console lines and its Python, as a user.
 
 The page's model files are the session's checkpoints, copied in under the page's names, and its
 speech is a clip of the synthetic corpus.

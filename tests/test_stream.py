@@ -139,7 +139,9 @@ def test_ctrl_c_ends_with_a_valid_bvh_of_the_frames_so_far(live, tmp_path):
     assert f"interrupted: wrote {motion.n_frames} frames".encode() in err
 
 
-def test_cli_refusals_are_one_line(live, small_checkpoint, tmp_path):
+def test_cli_refusals_are_one_line(live, small_checkpoint, tmp_path, capsys):
+    from cospeech.cli import main
+
     _, _, item, ckpt = live
     cases = [
         (["--checkpoint", ckpt, "--realtime"], 2, "--realtime paces a --wav file"),
@@ -149,12 +151,17 @@ def test_cli_refusals_are_one_line(live, small_checkpoint, tmp_path):
         (["--checkpoint", ckpt, "--chunk-ms", "0"], 2, "--chunk-ms"),
         (["--checkpoint", ckpt, "--wav", item.wav, "--rate", "44100"], 2, "a --wav file names"),
         (["--checkpoint", ckpt, "--wav", tmp_path / "none.wav"], 1, "none.wav: file not found"),
-        (["--checkpoint", ckpt, "-o", tmp_path / "empty.bvh", "--quiet"], 1, "too short for one"),
     ]
-    for args, code, message in cases:
-        done = run_cli("stream", *args, input=b"")
-        lines = done.stderr.decode().strip().splitlines()
-        assert done.returncode == code and len(lines) == 1 and message in lines[0], done.stderr
+    for args, code, message in cases:  # the command's own entry point, in this process
+        assert main(["stream", *map(str, args)]) == code, args
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and message in lines[0], lines
+    # Standard input that ends at once, through the installed command.
+    done = run_cli(
+        "stream", "--checkpoint", ckpt, "-o", tmp_path / "empty.bvh", "--quiet", input=b""
+    )
+    lines = done.stderr.decode().strip().splitlines()
+    assert done.returncode == 1 and len(lines) == 1 and "too short for one" in lines[0], lines
     assert not (tmp_path / "empty.bvh").exists()  # a stream that failed leaves no header behind
 
 
@@ -245,8 +252,19 @@ def test_the_commands_take_a_character(live, mixamo, tmp_path, capsys):
     assert b"52 of 63 joints follow the source" in done.stderr
     generated = read_bvh(tmp_path / "g.bvh")
     assert generated.skeleton.n_joints == 63 and generated.fps == pytest.approx(24.0)
-    argv = ["stream", "--checkpoint", str(ckpt), "--wav", str(item.wav), "--speaker",
-            str(item.speaker), "--character", str(mixamo), "-o", str(tmp_path / "s.bvh")]  # fmt: skip
+    argv = [
+        "stream",
+        "--checkpoint",
+        str(ckpt),
+        "--wav",
+        str(item.wav),
+        "--speaker",
+        str(item.speaker),
+        "--character",
+        str(mixamo),
+        "-o",
+        str(tmp_path / "s.bvh"),
+    ]
     assert main(argv) == 0
     err = capsys.readouterr().err
     assert "mixamo.bvh is at 24 fps; a stream keeps the model's 30 fps" in err

@@ -328,3 +328,14 @@ def test_a_bvh_reader_error_for_a_target_that_is_not_bvh(tmp_path):
     path.write_bytes(b"\x00\x01binary")
     with pytest.raises(BVHError, match=r"char\.fbx"):
         Character.read(path)
+
+
+def test_motion_of_another_skeleton_and_unknown_offsets_are_refused():
+    from cospeech.errors import MotionError
+    from cospeech.motion.smplx import bvh_skeleton
+
+    retarget = Retargeter(SKELETONS["genea"], character("mixamo"))
+    with pytest.raises(MotionError, match="not on the skeleton this retargeter was made for"):
+        retarget(clip("plain"))
+    with pytest.raises(MotionError, match=r"offsets are unknown .* give the SMPL-X model file"):
+        Retargeter(bvh_skeleton(None), character("mixamo"))  # SMPL-X without the model file

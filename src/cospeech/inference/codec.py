@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from cospeech.bundle import bundle_pipeline, bundle_representation, finite_vector
 from cospeech.data.clip import FPS, SAMPLE_RATE, Clip
-from cospeech.errors import CheckpointError, GenerationError, MotionError
+from cospeech.errors import CheckpointError, GenerationError
 from cospeech.features.pipeline import FeaturePipeline, FeatureStats
 from cospeech.inference.inputs import GenerationInput, Path_
 from cospeech.motion import Motion, MotionRepresentation
@@ -178,15 +178,8 @@ class MotionCodec:
             RetargetError: No joint in common, or a map against the hierarchies.
         """
         from cospeech.motion.retarget import Retargeter
-        from cospeech.motion.smplx import has_offsets
 
         skeleton = self.representation.skeleton
-        if not has_offsets(skeleton):
-            raise MotionError(
-                "the model's skeleton is SMPL-X's without its offsets (trained without the model "
-                "file): retargeting needs them; give the SMPL-X model file (--smplx-model, or "
-                "$COSPEECH_SMPLX_MODEL)"
-            )
         self.retargeter = Retargeter(skeleton, character, joint_map, fps=self.output_fps)
         return self.retargeter
 

@@ -2,7 +2,7 @@
 # writes a corpus it learns).
 seed_everything: 0
 trainer:
-  max_steps: 600
+  max_steps: 300
   gradient_clip_val: 1.0
   log_every_n_steps: 10
   check_val_every_n_epoch: 5

@@ -110,7 +110,6 @@ def match_joints(
         and t_chest is not None
         and t_chest not in pairs
         and s_chest not in pairs.values()
-        and (s_chest, t_chest) != (s_hips, t_hips)
         and s_chest != s_hips
         and t_chest != t_hips
     ):

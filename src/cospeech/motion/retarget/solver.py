@@ -26,6 +26,7 @@ from os import PathLike
 import numpy as np
 from numpy.typing import NDArray
 
+from cospeech.errors import MotionError
 from cospeech.motion.kinematics import forward_kinematics, local_rotations, local_translations
 from cospeech.motion.resample import resample, same_rate
 from cospeech.motion.retarget.character import Character
@@ -90,6 +91,7 @@ class Retargeter:
             the skeletons' hip heights (their bones' lengths, without legs).
 
     Raises:
+        MotionError: The source skeleton's offsets are unknown (SMPL-X without its model file).
         RetargetError: The skeletons have no joint in common, or the map contradicts them.
         JointMapError: The map file names joints neither skeleton has.
     """
@@ -102,6 +104,12 @@ class Retargeter:
         fps: float | None = None,
         scale: float | None = None,
     ) -> None:
+        if not np.isfinite(source.offsets).all():
+            raise MotionError(
+                "the source skeleton's offsets are unknown (SMPL-X motion read without the model "
+                "file): retargeting needs them; give the SMPL-X model file (--smplx-model, or "
+                "$COSPEECH_SMPLX_MODEL)"
+            )
         if not isinstance(character, Character):
             character = Character.read(character)
         self.source = source
@@ -109,10 +117,11 @@ class Retargeter:
         target = character.skeleton
         self.target = target
         t_rest = self._rest(character)
-        overrides = joint_map
-        if joint_map is not None and not isinstance(joint_map, Mapping):
+        if joint_map is None or isinstance(joint_map, Mapping):
+            overrides = joint_map
+        else:
             overrides = read_joint_map(joint_map, source, target, character.name)
-        self.map: JointMap = match_joints(source, target, overrides, t_rest[1])  # type: ignore[arg-type]
+        self.map: JointMap = match_joints(source, target, overrides, t_rest[1])
         self.fps = character.fps if fps is None else (None if fps == 0 else float(fps))
         self._prepare(t_rest, scale)
 
@@ -296,8 +305,6 @@ class Retargeter:
         return RetargetStream(self)
 
     def _check(self, motion: Motion) -> None:
-        from cospeech.errors import MotionError
-
         if motion.skeleton is not self.source and not motion.skeleton.same_structure(self.source):
             raise MotionError(
                 f"motion of {motion.skeleton.n_joints} joints is not on the skeleton this "
