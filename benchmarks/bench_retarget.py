@@ -11,8 +11,8 @@ writing the retargeted BVH is timed too.
 Streaming: the ``realtime`` recipe at its full size (one training step, as
 ``bench_stream.py``; or ``--checkpoint``) streams a 60-s clip in 100-ms chunks through
 ``MotionStream``, without a character and with the Mixamo example, each chunk pushed to both
-in turn; the difference of a chunk's two times is what retargeting adds to it. The retargeting step alone
-(``RetargetStream.push`` on each chunk's frames) is timed too.
+in turn; the difference of a chunk's two times is what retargeting adds to it. The
+retargeting step alone (``RetargetStream.push`` on each chunk's frames) is timed too.
 """
 
 from __future__ import annotations
@@ -28,13 +28,13 @@ import numpy as np
 
 from cospeech.data.synthetic import write_synthetic_corpus
 from cospeech.generate import Generator, dataset_inputs
-from cospeech.stream import MotionStream
 from cospeech.motion import genea_skeleton, joint_positions, smooth_random_motion
 from cospeech.motion.retarget import Character, Retargeter
 from cospeech.motion.retarget.examples import EXAMPLE_CHARACTERS, write_example_character
+from cospeech.stream import MotionStream
 
 sys.path.insert(0, str(Path(__file__).parent))
-from bench_stream import checkpoint, chunks_of  # noqa: E402
+from bench_stream import checkpoint, chunks_of
 
 MINUTES = 10
 
