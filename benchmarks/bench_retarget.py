@@ -51,8 +51,10 @@ def best(fn, n: int = 3) -> float:
 def offline(out: Path, extra: list[str]) -> dict[str, dict[str, float]]:
     motion = smooth_random_motion(genea_skeleton(), MINUTES * 60 * 30, seed=1)
     fk = best(lambda: joint_positions(motion))
-    print(f"{MINUTES}-minute clip, {motion.n_frames} frames of {motion.skeleton.n_joints} joints; "
-          f"baseline: forward kinematics {fk:.3f} s")  # fmt: skip
+    print(
+        f"{MINUTES}-minute clip, {motion.n_frames} frames of {motion.skeleton.n_joints} joints; "
+        f"baseline: forward kinematics {fk:.3f} s"
+    )
     print("character | joints (paired) | retarget | vs FK | BVH write | bones | branches")
     files = {}
     for name in EXAMPLE_CHARACTERS:
@@ -69,11 +71,19 @@ def offline(out: Path, extra: list[str]) -> dict[str, dict[str, float]]:
         agreement = retarget.agreement(
             motion.slice_frames(slice(0, 3000)), result.slice_frames(slice(0, 3000))
         )
-        rows[name] = {"seconds": seconds, "vs_fk": seconds / fk, "write_s": write,
-                      "bones": agreement.mean, "branches": agreement.branches_mean}  # fmt: skip
-        print(f"{name} | {result.skeleton.n_joints} ({len(retarget.map.pairs)}) | {seconds:.3f} s | "
-              f"{seconds / fk:.2f}x | {write:.2f} s | {agreement.mean:.4f} | "
-              f"{agreement.branches_mean:.3f}")  # fmt: skip
+        rows[name] = {
+            "seconds": seconds,
+            "vs_fk": seconds / fk,
+            "write_s": write,
+            "bones": agreement.mean,
+            "branches": agreement.branches_mean,
+        }
+        joints = f"{result.skeleton.n_joints} ({len(retarget.map.pairs)})"
+        print(
+            f"{name} | {joints} | {seconds:.3f} s | "
+            f"{seconds / fk:.2f}x | {write:.2f} s | {agreement.mean:.4f} | "
+            f"{agreement.branches_mean:.3f}"
+        )
     return rows
 
 
@@ -94,12 +104,14 @@ def streaming(out: Path, ckpt: Path | None) -> dict[str, float]:
         # Both streams get each chunk in turn (the order alternating), so both see the same
         # machine from chunk to chunk.
         streams = {
-            "plain": MotionStream(generator.codec, generator.model.stream(**generator.options), speaker),
-            "character": MotionStream(
-                generator.codec, generator.model.stream(**generator.options), speaker,
-                character=character,
-            ),
-        }  # fmt: skip
+            kind: MotionStream(
+                generator.codec,
+                generator.model.stream(**generator.options),
+                speaker,
+                character=character if kind == "character" else None,
+            )
+            for kind in ("plain", "character")
+        }
         times = {kind: [] for kind in streams}
         for k, chunk in enumerate(chunks):
             for kind in list(streams)[:: 1 if k % 2 else -1]:
@@ -130,11 +142,16 @@ def streaming(out: Path, ckpt: Path | None) -> dict[str, float]:
         "retarget_push_p99_ms": float(np.percentile(step_ms, 99)),
     }
     print(f"\n60-s clip in 100-ms chunks ({len(chunks)}), realtime at full size, Mixamo example:")
-    print(f"chunk p50 {result['chunk_p50_ms']:.2f} ms without a character, "
-          f"{result['chunk_p50_character_ms']:.2f} ms with; added per chunk: p50 "
-          f"{result['added_p50_ms']:.2f} ms, mean {result['added_mean_ms']:.2f} ms")  # fmt: skip
-    print(f"RetargetStream.push of a chunk's {frames_per_chunk} frames: p50 "
-          f"{result['retarget_push_p50_ms']:.2f} ms, p99 {result['retarget_push_p99_ms']:.2f} ms")  # fmt: skip
+    print(
+        f"chunk p50 {result['chunk_p50_ms']:.2f} ms without a character, "
+        f"{result['chunk_p50_character_ms']:.2f} ms with; added per chunk: p50 "
+        f"{result['added_p50_ms']:.2f} ms, mean {result['added_mean_ms']:.2f} ms"
+    )
+    p50, p99 = result["retarget_push_p50_ms"], result["retarget_push_p99_ms"]
+    print(
+        f"RetargetStream.push of a chunk's {frames_per_chunk} frames: p50 {p50:.2f} ms, "
+        f"p99 {p99:.2f} ms"
+    )
     return result
 
 
