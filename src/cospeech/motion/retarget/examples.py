@@ -52,7 +52,6 @@ class _Builder:
         arm_drop: float = 0.0,
         up_z: Callable[[NDArray[np.float64]], NDArray[np.float64]] | None = None,
         units: float = 1.0,
-        every_joint_moves: bool = False,
     ) -> Skeleton:
         offsets = np.asarray(self.offsets)
         for j, side in enumerate(self.sides):  # the arms' rest pose: turned down about Z
@@ -64,10 +63,7 @@ class _Builder:
             offsets = np.asarray([up_z(o) for o in offsets])
         offsets = offsets * units + 0.0  # no -0 in the file
         rotations = tuple(f"{axis}rotation" for axis in order)
-        channels = tuple(
-            (*_POSITIONS, *rotations) if p < 0 or every_joint_moves else rotations
-            for p in self.parents
-        )
+        channels = tuple((*_POSITIONS, *rotations) if p < 0 else rotations for p in self.parents)
         children = set(self.parents)
         ends = tuple((j, (0.0, 0.0, 0.0)) for j in range(len(self.names)) if j not in children)
         return Skeleton(tuple(self.names), np.asarray(self.parents), offsets, channels, ends)
@@ -82,9 +78,13 @@ def _humanoid(
     segments: int,
     top: int = -1,
     helpers: frozenset[str] = frozenset(),
+    pelvis: float = 95.0,
 ) -> None:
-    """The body: ``name(part, side)`` spells each joint (side ``""``, ``"L"`` or ``"R"``)."""
-    hips = b.add(name("Hips", ""), top, (0.0, 95.0 if top < 0 else 0.0, 0.0))
+    """The body: ``name(part, side)`` spells each joint (side ``""``, ``"L"`` or ``"R"``).
+
+    ``top`` is a joint above the hips (-1: none), ``pelvis`` the hips' height above it.
+    """
+    hips = b.add(name("Hips", ""), top, (0.0, pelvis, 0.0))
     above = hips
     for k in range(spine):
         above = b.add(name(f"Spine{k}", ""), above, (0.0, 40.0 / spine if k else 5.0, 0.0))
@@ -178,6 +178,7 @@ def _biped() -> Skeleton:
         segments=3,
         top=root,
         helpers=frozenset({"HeadEnd"}),
+        pelvis=0.0,
     )
     return b.skeleton("XYZ", up_z=_z_up_facing_minus_y, units=1 / 2.54)
 
@@ -238,8 +239,7 @@ def _unreal() -> Skeleton:
         top=root,
         helpers=frozenset({"ArmTwist"}),
     )
-    b.offsets[1] = np.array([0.0, 95.0, 0.0])  # the pelvis above the root on the floor
-    return b.skeleton("ZXY", up_z=_z_up_facing_plus_y, every_joint_moves=False)
+    return b.skeleton("ZXY", up_z=_z_up_facing_plus_y)  # the root on the floor
 
 
 def _smplx() -> Skeleton:
