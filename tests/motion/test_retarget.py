@@ -178,7 +178,10 @@ def test_rest_frame_of_a_character_whose_zero_pose_is_a_line(tmp_path):
     target = SKELETONS["mixamo"]
     along_x = np.linalg.norm(target.offsets, axis=1)[:, None] * np.array([[1.0, 0, 0]])
     line = Skeleton(target.names, target.parents, along_x, target.channels, target.end_sites)
-    stand = Retargeter(target, Character(line, 30.0, "line"), fps=0)
+    with pytest.warns(
+        UserWarning, match="zero pose lays every bone along one axis.*--rest-frame 0"
+    ):
+        stand = Retargeter(target, Character(line, 30.0, "line"), fps=0)
     up = stand(Motion(target, target.rest_channels()[None]))
     path = tmp_path / "line.bvh"
     up.to_bvh(path)
@@ -186,7 +189,7 @@ def test_rest_frame_of_a_character_whose_zero_pose_is_a_line(tmp_path):
     retarget = Retargeter(motion.skeleton, Character.read(path, rest_frame=0), fps=0)
     assert retarget.axes.tolist() == np.eye(3).tolist()  # found from the standing frame
     assert retarget.agreement(motion, retarget(motion)).mean >= 0.99
-    with pytest.raises(Exception, match=r"rest frame 5: the file has 1 frames"):
+    with pytest.raises(Exception, match=r"rest frame 5: the file has 1 frame \(0\)"):
         Character.read(path, rest_frame=5)
 
 
@@ -339,3 +342,73 @@ def test_motion_of_another_skeleton_and_unknown_offsets_are_refused():
         retarget(clip("plain"))
     with pytest.raises(MotionError, match=r"offsets are unknown .* give the SMPL-X model file"):
         Retargeter(bvh_skeleton(None), character("mixamo"))  # SMPL-X without the model file
+
+
+def test_biovision_names_are_not_taken_for_the_plain_scheme():
+    # Hips, Neck, Head, LeftShoulder and LeftToe are plain names too, with another meaning.
+    names, parents = ["Hips", "Chest", "Neck", "Head"], [-1, 0, 1, 2]
+    offsets = [(0, 90, 0), (0, 20, 0), (0, 25, 0), (0, 10, 0)]
+    limbs = [
+        ("Collar", (3, 20, 0)), ("Shoulder", (12, 0, 0)), ("Elbow", (28, 0, 0)),
+        ("Wrist", (25, 0, 0)), ("Hip", (9, -5, 0)), ("Knee", (0, -43, 0)),
+        ("Ankle", (0, -42, 0)), ("Toe", (0, -6, 12)),
+    ]  # fmt: skip
+    for chain in (limbs[:4], limbs[4:]):  # arms, then legs: the file's depth-first order
+        for side, x in (("Left", 1), ("Right", -1)):
+            for k, (part, (a, b, c)) in enumerate(chain):
+                top = 1 if part == "Collar" else 0
+                parents.append(top if k == 0 else len(names) - 1)
+                names.append(side + part)
+                offsets.append((a * x, b, c))
+    rotations = ("Yrotation", "Xrotation", "Zrotation")
+    skeleton = Skeleton(
+        tuple(names), np.array(parents), np.array(offsets, dtype=float),
+        (("Xposition", "Yposition", "Zposition", *rotations),) + (rotations,) * (len(names) - 1),
+    )  # fmt: skip
+    found = find_roles(skeleton)
+    roles = {r: names[j] for r, j in found.roles.items()}
+    assert found.scheme == "auto" and roles["left_arm"] == "LeftShoulder"
+    assert roles["right_shoulder"] == "RightCollar" and roles["left_leg"] == "LeftKnee"
+    retarget = Retargeter(SKELETONS["genea"], Character(skeleton, 30.0, "biovision"))
+    assert not retarget.map.held  # every joint follows
+
+
+def test_a_character_whose_height_is_in_its_root_channels_stands_on_the_floor():
+    # As Blender and Mixamo export: the root's OFFSET zero, its height in the position channels.
+    target = SKELETONS["mixamo"]
+    offsets = target.offsets.copy()
+    offsets[0] = 0.0
+    flat = Skeleton(target.names, target.parents, offsets, target.channels, target.end_sites)
+    source = SKELETONS["genea"]
+    motion = Motion(source, source.rest_channels()[None].repeat(2, 0))  # standing, feet at 0
+    result = Retargeter(source, Character(flat, 30.0, "flat"))(motion)
+    pos = joint_positions(result)[0]
+    s_pos = joint_positions(motion)[0]
+    assert s_pos[:, 1].min() == pytest.approx(0.0, abs=3.0)  # the source's feet on its floor
+    assert pos[:, 1].min() == pytest.approx(s_pos[:, 1].min() * 0.97, abs=3.0)  # and these
+    hips = pos[target.index("mixamorig:Hips")]
+    assert hips[1] == pytest.approx(95.0 * 0.969, rel=0.02)
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "message"),
+    [
+        ("joints:\n  mixamorig:Spine: b_spine0\n  mixamorig:Spine1: b_spine0\n", 3,
+         "source joint 'b_spine0' is given to two target joints"),
+        ("joints:\n  mixamorig:LeftArm: b_r_arm\n", 2,
+         "follows 'b_r_arm', which is not below 'b_l_shoulder'"),
+        ("joints:\n\n  mixamorig:Hips: b_l_wrist\n", 3,
+         "mixamorig:Hips: b_l_wrist leaves 'mixamorig:Spine' (found: 'b_spine0') without"),
+    ],
+)  # fmt: skip
+def test_pairs_of_a_map_against_the_hierarchies_name_their_line(tmp_path, text, line, message):
+    path = tmp_path / "map.yaml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(JointMapError) as caught:
+        Retargeter(SKELETONS["genea"], character("mixamo"), path)
+    assert f"map.yaml, line {line}: " in str(caught.value) and message in str(caught.value)
+
+
+def test_a_python_map_with_a_typo_names_the_nearest_joint():
+    with pytest.raises(RetargetError, match="target joint 'mixamorig:Hipz' .* mixamorig:Hips"):
+        Retargeter(SKELETONS["genea"], character("mixamo"), {"mixamorig:Hipz": "b_root"})

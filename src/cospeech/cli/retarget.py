@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from cospeech.cli.base import Subparsers
-from cospeech.errors import UsageError
+from cospeech.errors import InputFileError, UsageError
 from cospeech.options import count, output_file, real
 
 if TYPE_CHECKING:
@@ -120,6 +120,8 @@ def put_on_character(args: argparse.Namespace, codec: MotionCodec, quiet: bool) 
 
 def run(args: argparse.Namespace) -> int:
     """Runs ``cospeech retarget``; returns the exit status."""
+    import numpy as np
+
     from cospeech.atomic import atomic_path
     from cospeech.motion.files import read_motion
     from cospeech.motion.resample import resample, same_rate
@@ -127,11 +129,20 @@ def run(args: argparse.Namespace) -> int:
 
     if args.out is None and args.write_map is None:
         raise UsageError("retarget: give -o OUT.bvh (and/or --write-map MAP.yaml)")
+    for option, given in (("IN", args.input), ("--to", args.character), ("--map", args.map)):
+        if given is not None and not Path(given).is_file():
+            raise InputFileError(f"{option} {given}: no such file")
+    if args.out is not None and Path(args.out).suffix.lower() != ".bvh":
+        raise UsageError(f"-o {args.out}: a character's motion is written as .bvh")
     out = None if args.out is None else output_file(args.out, "-o/--out")
-    if out is not None and out.suffix.lower() != ".bvh":
-        raise UsageError(f"-o {out.name}: a character's motion is written as .bvh")
     written_map = None if args.write_map is None else output_file(args.write_map, "--write-map")
     motion = read_motion(args.input, args.smplx_model)
+    if not np.isfinite(motion.skeleton.offsets).all():
+        raise InputFileError(
+            "SMPL-X motion: its skeleton's offsets come from the SMPL-X model file; give "
+            "--smplx-model FILE (or $COSPEECH_SMPLX_MODEL)",
+            args.input,
+        )
     character = Character.read(args.character, args.rest_frame)
     retarget = Retargeter(motion.skeleton, character, args.map, fps=0, scale=args.scale)
     result = retarget(motion)
@@ -165,6 +176,6 @@ def run(args: argparse.Namespace) -> int:
     if out is not None:
         print(
             f"wrote {out}: {result.skeleton.n_joints} joints, {result.n_frames} frames at "
-            f"{result.fps:g} fps"
+            f"{round(result.fps, 2):g} fps"  # a six-decimal frame time's rate, as meant
         )
     return 0

@@ -125,7 +125,8 @@ def run(args: argparse.Namespace) -> int:
         character = stream.retarget.retargeter.character
         if not same_rate(character.fps, stream.fps):
             print(
-                f"{character.name} is at {character.fps:g} fps; a stream keeps the model's "
+                f"{character.name} is at {round(character.fps, 2):g} fps; a stream keeps the "
+                f"model's "
                 f"{stream.fps:g} fps, each frame written as it is decided",
                 file=sys.stderr,
             )

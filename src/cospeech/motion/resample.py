@@ -84,8 +84,10 @@ def resample(motion: Motion, fps: float) -> Motion:
     groups: dict[str, list[list[int]]] = {}
     for j in range(skeleton.n_joints):
         order = skeleton.rotation_order(j)
-        if len(order) == 3:
-            groups.setdefault(order, []).append(skeleton.rotation_columns(j))
+        turn = skeleton.rotation_columns(j)
+        # A joint that holds still (a retargeted character's unpaired ones) stays as it is.
+        if len(order) == 3 and np.ptp(src[:, turn], axis=0).any():
+            groups.setdefault(order, []).append(turn)
     between = weight > 0
     if between.any():
         for order, columns in groups.items():

@@ -53,23 +53,49 @@ class Character:
         try:
             motion = read_bvh(path)
         except BVHError as exc:
-            if Path(path).suffix.lower() not in _OTHER_FORMATS:
+            suffix = Path(path).suffix.lower()
+            if suffix == ".bvh":
                 raise
+            hint = "export its skeleton as BVH first (Blender: File > Export > Motion Capture)"
             raise BVHError(
-                f"{exc.message}; a character is read from BVH: export its skeleton as BVH "
-                "first (Blender: File > Export > Motion Capture (.bvh))",
+                f"{exc.message}; a character is read from a BVH file"
+                + (f": {hint}" if suffix in _OTHER_FORMATS else ""),
                 exc.path,
                 exc.line,
             ) from None
         rest = None
         if rest_frame is not None:
             if not 0 <= rest_frame < motion.n_frames:
-                raise MotionError(
-                    f"{path}: rest frame {rest_frame}: the file has {motion.n_frames} frames "
-                    f"(0 to {motion.n_frames - 1})"
+                frames = (
+                    "1 frame (0)"
+                    if motion.n_frames == 1
+                    else (f"{motion.n_frames} frames (0 to {motion.n_frames - 1})")
                 )
+                raise MotionError(f"{path}: rest frame {rest_frame}: the file has {frames}")
             rest = motion.channels[rest_frame].copy()
         return cls(motion.skeleton, motion.fps, Path(path).name, rest)
+
+    def zero_pose_is_a_line(self) -> bool:
+        """Whether the zero pose is not a body's: the feet on the same side of the hips as the head.
+
+        LAFAN1's and Bandai Namco's files lay every bone along +X in it, each frame standing the
+        body up. False where the roles to tell are missing.
+        """
+        from cospeech.motion.retarget.mapping import rest_positions
+        from cospeech.motion.retarget.roles import find_roles
+
+        roles = find_roles(self.skeleton).roles
+        top = roles.get("head", roles.get("neck"))
+        feet = [
+            roles[r] for r in ("left_foot", "right_foot", "left_leg", "right_leg") if r in roles
+        ]
+        if "hips" not in roles or top is None or not feet:
+            return False
+        rest = rest_positions(self.skeleton)
+        up = rest[top] - rest[roles["hips"]]
+        down = rest[feet[0]] - rest[roles["hips"]]
+        norms = float(np.linalg.norm(up) * np.linalg.norm(down))
+        return norms > 0 and float(up @ down) / norms > 0.0
 
     def rest_channels(self) -> NDArray[np.float64]:
         """``(C,)`` channel values of the rest pose."""

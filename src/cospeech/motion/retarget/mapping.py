@@ -29,7 +29,7 @@ from cospeech.errors import JointMapError, RetargetError
 from cospeech.motion.retarget.roles import ROLES, SIDES, _key, find_roles
 from cospeech.motion.skeleton import Skeleton
 
-__all__ = ["JointMap", "match_joints", "read_joint_map", "rest_positions"]
+__all__ = ["JointMap", "JointMapFile", "match_joints", "read_joint_map", "rest_positions"]
 
 
 @dataclass(frozen=True)
@@ -141,6 +141,10 @@ def match_joints(
     named = {target.names[t]: source.names[s] for t, s in pairs.items()}
     found = {target.names[t]: how[t] for t in pairs}
     for name, given in (overrides or {}).items():
+        if name not in target.names:
+            raise RetargetError(_unknown("target joint", name, target, "the character"))
+        if given is not None and given not in source.names:
+            raise RetargetError(_unknown("source joint", given, source, "the source skeleton"))
         named.pop(name, None)
         found.pop(name, None)
         for other in [t for t, s in named.items() if s == given and found[t] != "map file"]:
@@ -245,12 +249,20 @@ def _checked(
     held: dict[str, str] = {}
     pairs: dict[str, str] = {}
     driven: dict[str, str] = {}
+    lines: dict[str, int] = getattr(overrides, "lines", {})
+
+    def refuse(message: str, name: str) -> JointMapError | RetargetError:
+        if name in lines:  # the map file's pair: its line
+            return JointMapError(message, getattr(overrides, "path", None), lines[name])
+        return RetargetError(message)
+
     for name in sorted(named, key=t_index.__getitem__):
         s_name = named[name]
         if s_name in driven:
-            raise RetargetError(
+            raise refuse(
                 f"source joint {s_name!r} is given to two target joints, {driven[s_name]!r} and "
-                f"{name!r}; a source joint drives one"
+                f"{name!r}; a source joint drives one",
+                name if name in lines else driven[s_name],
             )
         if len(target.rotation_order(t_index[name])) < 3:
             held[name] = f"{len(target.rotation_order(t_index[name]))} rotation channels, not 3"
@@ -273,12 +285,19 @@ def _checked(
             j = s_parents[j]
         if j >= 0:
             continue
+        upper = target.names[p]
         problem = (
-            f"{s_name!r} is not below {pairs[target.names[p]]!r}, the source of its paired "
-            f"ancestor {target.names[p]!r}"
+            f"{s_name!r}, which is not below {pairs[upper]!r}, the source of its paired "
+            f"ancestor {upper!r}"
         )
         if how.get(name) == "map file":
-            raise RetargetError(f"map file: target joint {name!r} follows {problem}")
+            raise refuse(f"target joint {name!r} follows {problem}", name)
+        if how.get(upper) == "map file":  # the file's pair leaves the ones found below it out
+            raise refuse(
+                f"{upper}: {pairs[upper]} leaves {name!r} (found: {s_name!r}) without a source "
+                f"below {pairs[upper]!r}; pair or hold the joints below {upper!r} in the map too",
+                upper,
+            )
         del pairs[name]
         held[name] = f"its source {problem}"
     for name in target.names:
@@ -290,13 +309,26 @@ def _checked(
     return JointMap(pairs, held, dropped, schemes, {n: how[n] for n in pairs}, target.names)
 
 
+class JointMapFile(dict[str, "str | None"]):
+    """A map file's pairs (target joint -> source joint or None), with the line of each."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.path: str | None = None
+        self.lines: dict[str, int] = {}
+
+
 def read_joint_map(
     path: str | PathLike[str],
     source: Skeleton,
     target: Skeleton,
     target_name: str = "the character",
-) -> dict[str, str | None]:
+) -> JointMapFile:
     """A map file's pairs (target joint -> source joint or None), each name checked.
+
+    Returns:
+        The pairs, with the line of each (:class:`JointMapFile`), so that a pair found to
+        contradict the hierarchies later is named by its line too.
 
     Raises:
         JointMapError: Naming the file and line: not YAML, no ``joints`` mapping, or a name
@@ -327,7 +359,8 @@ def read_joint_map(
         joints = value
     if not isinstance(joints, yaml.MappingNode):
         raise JointMapError(expected, path, 1 if joints is None else joints.start_mark.line + 1)
-    out: dict[str, str | None] = {}
+    out = JointMapFile()
+    out.path = str(path)
     for key, value in joints.value:
         line = key.start_mark.line + 1
         if not isinstance(key, yaml.ScalarNode) or not isinstance(value, yaml.ScalarNode):
@@ -345,6 +378,7 @@ def read_joint_map(
         if t_name in out:
             raise JointMapError(f"target joint {t_name!r} is given twice", path, line)
         out[t_name] = s_name
+        out.lines[t_name] = line
     return out
 
 

@@ -171,18 +171,30 @@ class SkeletonRoles:
 
 
 def find_roles(skeleton: Skeleton) -> SkeletonRoles:
-    """The roles of ``skeleton``'s joints: by the best-fitting scheme, else automatically."""
+    """The roles of ``skeleton``'s joints: by the best-fitting scheme, else by their words.
+
+    A scheme is taken when it names at least as many roles as the words do.
+    """
     best: tuple[int, str, dict[str, int]] | None = None
     for scheme in SCHEMES.values():
         found = scheme.match(skeleton)
         enough = "hips" in found and len(found) >= _SCHEME_MIN
         if enough and (best is None or len(found) > best[0]):
             best = (len(found), scheme.name, found)
+    auto = _consistent(skeleton, auto_roles(skeleton))
     if best is not None:
         if best[1] == "mixamo" and not any(":" in n for n in skeleton.names):
             best = (best[0], "plain", best[2])
-        return SkeletonRoles(_consistent(skeleton, best[2]), best[1])
-    return SkeletonRoles(_consistent(skeleton, auto_roles(skeleton)), "auto")
+        found = _consistent(skeleton, best[2])
+        # A scheme's names on another family's skeleton (Biovision's LeftShoulder is not
+        # Mixamo's) name fewer of its body's joints than their words do.
+        if _body(found) >= _body(auto):
+            return SkeletonRoles(found, best[1])
+    return SkeletonRoles(auto, "auto")
+
+
+def _body(roles: dict[str, int]) -> int:
+    return sum(1 for role in roles if not any(f in role for f in FINGERS))
 
 
 # -- automatic: the words of the names, then the hierarchy ---------------------------------------
@@ -243,7 +255,10 @@ _VOCABULARY = {
     "thumb", "index", "middle", "ring", "pinky", "toe", "toes", "foot", "ankle", "thigh", "upleg",
     "hip", "shin", "calf", "knee", "leg", "hand", "wrist", "forearm", "elbow", "clavicle",
     "collar", "shoulder", "shldr", "arm", "upperarm", "lowerarm", "upperleg", "lowerleg",
+    "toebase", "head", "neck", "hips", "spine", "pinkie", "little", "up",
+    "fore", "base",
 }  # fmt: skip
+_SIDE_WORDS = {"left", "right"}
 
 
 def _words(name: str) -> list[str]:
@@ -256,8 +271,21 @@ def _words(name: str) -> list[str]:
         if w[:1] in ("l", "r") and w[1:] in _VOCABULARY:
             words += [w[0], w[1:]]
         elif w:
-            words.append(w)
+            words += _glued(w) or [w]
     return words
+
+
+def _glued(word: str) -> list[str] | None:
+    """``"lefthandindex"`` -> ``["left", "hand", "index"]``: a run of known words, else None."""
+    if word in _VOCABULARY or word in _SIDE_WORDS:
+        return [word]
+    for k in range(len(word) - 1, 0, -1):  # the longest known first word
+        head = word[:k]
+        if head in _VOCABULARY or head in _SIDE_WORDS:
+            rest = _glued(word[k:])
+            if rest is not None:
+                return [head, *rest]
+    return None
 
 
 def _side(words: list[str]) -> str | None:
@@ -317,10 +345,19 @@ def auto_roles(skeleton: Skeleton) -> dict[str, int]:
             roles["hips"] = hips
     for (side, finger), joints in fingers.items():
         chain = sorted(joints, key=lambda j: depth[j])
-        first = 0 if len(chain) >= 4 else 1
-        for k, j in enumerate(chain[:4] if first == 0 else chain[:3]):
-            roles[f"{side}_{finger}{first + k}"] = j
+        # Numbered down the chain from its names' last number (GENEA's index0 is a metacarpal,
+        # Mixamo's Index4 and Unreal's index_04 a tip), else from 1.
+        numbers = [_last_number(_words(skeleton.names[j])) for j in chain]
+        first = numbers[0] if numbers[0] is not None and numbers[0] in SEGMENTS else 1
+        for k, j in enumerate(chain):
+            if first + k in SEGMENTS:
+                roles[f"{side}_{finger}{first + k}"] = j
     return roles
+
+
+def _last_number(words: list[str]) -> int | None:
+    numbers = [w for w in words if w.isdigit()]
+    return int(numbers[-1]) if numbers else None
 
 
 def _finger(words: list[str], first: int) -> str | None:

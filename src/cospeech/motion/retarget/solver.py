@@ -10,8 +10,9 @@ source joint. Unpaired target joints hold their rest pose relative to their pare
 
 The two skeletons may use other axes (Z up, facing -Z): both rest poses give an up direction
 (hips to head) and a left-right one (right to left limbs), and the source's world is turned onto
-the target's. The root moves as the source's topmost paired joint, scaled by the skeletons'
-hip heights (or their bones' lengths, without legs).
+the target's. The target's topmost paired joint (its hips) is placed where the source's is,
+scaled by the skeletons' hip heights (or their bones' lengths, without legs), in world space:
+both files' floors at their origins, whatever their root offsets say.
 
 Everything is per frame, in batches of frames, so a stream is the same as one call
 (:class:`RetargetStream`); only the Euler angles are unwrapped from frame to frame.
@@ -19,6 +20,7 @@ Everything is per frame, in batches of frames, so a stream is the same as one ca
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from os import PathLike
@@ -112,6 +114,13 @@ class Retargeter:
             )
         if not isinstance(character, Character):
             character = Character.read(character)
+        if character.rest is None and character.zero_pose_is_a_line():
+            warnings.warn(
+                f"{character.name}: its zero pose lays every bone along one axis, not a body's "
+                "pose; if a frame of the file stands it up, take that frame as its rest pose "
+                "(--rest-frame 0; Character.read(path, rest_frame=0))",
+                stacklevel=2,
+            )
         self.source = source
         self.character = character
         target = character.skeleton
@@ -258,13 +267,16 @@ class Retargeter:
             path.append(j)
             j = int(target.parents[j])
         carrier = next((j for j in reversed(path) if target.position_columns(j) is not None), None)
-        self._anchor_rest = s_pos[anchor_s]
         self._carrier = carrier
         if carrier is None:
             self.scale = 1.0 if scale is None else float(scale)
             return
         parent = int(target.parents[carrier])
-        self._carrier_rotation = (t_rot[parent] if parent >= 0 else _EYE).T @ self.axes.T
+        # The anchor goes where the source's is, scaled (both floors at their origins): the
+        # carrier's channels move from their rest values by the anchor's way from its rest.
+        above = (t_rot[parent] if parent >= 0 else _EYE).T
+        self._carrier_rotation = above @ self.axes.T
+        self._carrier_from_rest = above @ t_pos[anchor_t]
         self._carrier_columns = target.position_columns(carrier)
         if scale is not None:
             self.scale = float(scale)
@@ -344,8 +356,8 @@ class Retargeter:
         for order, slots, columns in self._euler:
             out[:, columns] = entries_to_euler(local[:, :, slots], order).T
         if self._carrier is not None:
-            moved = spans[:, -1] - self._anchor_rest[:, None]
-            shift = self.scale * (self._carrier_rotation @ moved)
+            wanted = self.scale * (self._carrier_rotation @ spans[:, -1])
+            shift = wanted - self._carrier_from_rest[:, None]
             out[:, self._carrier_columns] = out[:, self._carrier_columns] + shift.T
         return out
 
