@@ -410,5 +410,5 @@ def test_pairs_of_a_map_against_the_hierarchies_name_their_line(tmp_path, text, 
 
 
 def test_a_python_map_with_a_typo_names_the_nearest_joint():
-    with pytest.raises(RetargetError, match="target joint 'mixamorig:Hipz' .* mixamorig:Hips"):
+    with pytest.raises(RetargetError, match=r"target joint 'mixamorig:Hipz' .* mixamorig:Hips"):
         Retargeter(SKELETONS["genea"], character("mixamo"), {"mixamorig:Hipz": "b_root"})
