@@ -43,6 +43,7 @@ from cospeech.motion.files import MOTION_SUFFIXES, write_motion
 if TYPE_CHECKING:
     from cospeech.motion.retarget import Character
     from cospeech.stream import MotionStream
+    from cospeech.transcribe import Transcriber
 
 __all__ = [
     "GenerationInput",
@@ -224,17 +225,43 @@ class Generator(CodecBackend):
         return cls.from_inference(InferenceCheckpoint.read(path), word_vectors, **options)
 
     def generate(
-        self, wav: Path_ | Clip, tsv: Path_ | None = None, speaker: int | None = None
+        self,
+        wav: Path_ | Clip,
+        tsv: Path_ | None = None,
+        speaker: int | None = None,
+        transcribe: str | Transcriber | None = None,
     ) -> Motion:
         """Motion for one clip: a frame per ``1 / fps`` s of its audio (at :attr:`output_fps`).
 
         Args:
             wav: The speech (any rate; resampled to the pipeline's), or a loaded :class:`Clip`.
             tsv: Its word-timed transcript; without one the text features are zero and the
-                silence flag comes from the audio energy (with a warning).
+                silence flag comes from the audio energy (with a warning). With
+                ``transcribe``: where to keep the transcript made (a new file), or None.
             speaker: Zero-based speaker index; without one the speaker features are zero.
+            transcribe: Word timings from the audio instead of a transcript: a backend's name
+                (``"pocketsphinx"``, ``"faster_whisper"``) or a
+                :class:`~cospeech.transcribe.Transcriber`; its notes come as warnings.
+
+        Raises:
+            ConfigError: ``transcribe`` with a ``tsv`` that exists (it would be overwritten).
         """
-        return self.generate_many([GenerationInput(wav, tsv, speaker)])[0]
+        if transcribe is None:
+            return self.generate_many([GenerationInput(wav, tsv, speaker)])[0]
+        from cospeech.data.transcript import write_transcript
+        from cospeech.transcribe import load_transcriber, transcribe_clip
+
+        if tsv is not None and Path(tsv).exists():
+            raise ConfigError(
+                f"tsv {tsv}: exists; with transcribe= it names the file to write. Pass it "
+                "without transcribe= to use it"
+            )
+        clip = transcribe_clip(
+            self.clip(GenerationInput(wav, None, speaker)), load_transcriber(transcribe)
+        )
+        if tsv is not None:
+            write_transcript(clip.words or [], tsv, clip.duration)
+        return self.generate_many([GenerationInput(clip)])[0]
 
     def generate_many(
         self, items: Iterable[GenerationInput], progress: bool = False

@@ -28,6 +28,7 @@ from cospeech.cli import (
     retarget,
     stream,
     synthetic,
+    transcribe,
 )
 from cospeech.cli.base import CommandParser
 from cospeech.errors import CospeechError, Terminated, UsageError
@@ -38,7 +39,7 @@ __all__ = ["COMMANDS", "build_parser", "main"]
 #: Lightning's subcommands come after the demo.
 COMMANDS = (
     demo, generate, export, stream, evaluate, leaderboard, render, listing, bvh_info, convert,
-    retarget, preprocess, synthetic,
+    retarget, transcribe, preprocess, synthetic,
 )  # fmt: skip
 
 

@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 
 from cospeech.atomic import atomic_path
 from cospeech.data.synthetic import SyntheticSpeaker, _drive, _speech, _stroke, _write_wav
+from cospeech.data.transcript import Word, format_textgrid
 from cospeech.errors import ConfigError
 from cospeech.motion.rotations import euler_to_matrix, matrix_to_axis_angle
 from cospeech.motion.smplx import SMPLX_JOINTS, SmplxMotion, write_smplx_npz
@@ -82,31 +83,9 @@ def _poses(
 
 def _textgrid(rows: list[tuple[float, float, str]], seconds: float) -> str:
     """A long-format TextGrid with a ``words`` tier and a ``phones`` tier (one phone a word)."""
-    words = [(s, e, w) for s, e, w in rows if w and not w.startswith("#")]
-    tiers = []
-    for name in ("words", "phones"):
-        intervals, t = [], 0.0
-        for start, end, word in words:
-            if start > t:
-                intervals.append((t, start, ""))
-            intervals.append((start, end, word if name == "words" else word[:1].upper()))
-            t = end
-        if t < seconds:
-            intervals.append((t, seconds, ""))
-        body = "".join(
-            f"        intervals [{k}]:\n            xmin = {s}\n            xmax = {e}\n"
-            f'            text = "{text}"\n'
-            for k, (s, e, text) in enumerate(intervals, 1)
-        )
-        tiers.append(
-            f'        class = "IntervalTier"\n        name = "{name}"\n        xmin = 0\n'
-            f"        xmax = {seconds}\n        intervals: size = {len(intervals)}\n{body}"
-        )
-    items = "".join(f"    item [{k}]:\n{tier}" for k, tier in enumerate(tiers, 1))
-    return (
-        'File type = "ooTextFile"\nObject class = "TextGrid"\n\nxmin = 0\n'
-        f"xmax = {seconds}\ntiers? <exists>\nsize = 2\nitem []:\n{items}"
-    )
+    words = [Word(s, e, w) for s, e, w in rows if w and not w.startswith("#")]
+    phones = [Word(w.start, w.end, w.text[:1].upper()) for w in words]
+    return format_textgrid({"words": words, "phones": phones}, seconds)
 
 
 def _semantic(rows: list[tuple[float, float, str]], rng: np.random.Generator) -> str:

@@ -7,9 +7,18 @@ from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
 
+from cospeech.atomic import atomic_path
 from cospeech.errors import TranscriptError
 
-__all__ = ["Word", "parse_transcript", "read_textgrid_words", "read_transcript"]
+__all__ = [
+    "Word",
+    "format_textgrid",
+    "format_transcript",
+    "parse_transcript",
+    "read_textgrid_words",
+    "read_transcript",
+    "write_transcript",
+]
 
 
 @dataclass(frozen=True)
@@ -150,3 +159,69 @@ def read_textgrid_words(path: str | PathLike[str], tier: str = "words") -> list[
             end = call(grid, "Get end time of interval...", index, j)
             words.append(Word(float(start), float(end), label))
     return words
+
+
+def format_transcript(words: list[Word]) -> str:
+    """GENEA's TSV of ``words``: ``start<TAB>end<TAB>word`` rows, times to the millisecond."""
+    return "".join(f"{w.start:.3f}\t{w.end:.3f}\t{w.text}\n" for w in words)
+
+
+def format_textgrid(tiers: dict[str, list[Word]], duration: float) -> str:
+    """A long-format Praat TextGrid of interval tiers (Praat, MFA and BEAT2 read it).
+
+    Args:
+        tiers: Tier name -> its labelled intervals in time order; the gaps between them become
+            empty intervals, as Praat keeps a tier's intervals contiguous.
+        duration: The recording's length, seconds (the grid's end).
+    """
+    end = max([duration, *(w.end for words in tiers.values() for w in words)])
+    parts = []
+    for k, (name, words) in enumerate(tiers.items(), 1):
+        intervals, t = [], 0.0
+        for w in words:
+            if w.start > t:
+                intervals.append((t, w.start, ""))
+            intervals.append((max(w.start, t), w.end, w.text))
+            t = w.end
+        if t < end:
+            intervals.append((t, end, ""))
+        body = "".join(
+            f"        intervals [{j}]:\n            xmin = {s:.6f}\n            xmax = {e:.6f}\n"
+            f'            text = "{_quoted(text)}"\n'
+            for j, (s, e, text) in enumerate(intervals, 1)
+        )
+        parts.append(
+            f'    item [{k}]:\n        class = "IntervalTier"\n        name = "{name}"\n'
+            f"        xmin = 0\n        xmax = {end:.6f}\n"
+            f"        intervals: size = {len(intervals)}\n{body}"
+        )
+    return (
+        'File type = "ooTextFile"\nObject class = "TextGrid"\n\nxmin = 0\n'
+        f"xmax = {end:.6f}\ntiers? <exists>\nsize = {len(tiers)}\nitem []:\n{''.join(parts)}"
+    )
+
+
+def _quoted(text: str) -> str:
+    """A TextGrid string's body: Praat doubles a quote inside one."""
+    return text.replace('"', '""')
+
+
+def write_transcript(
+    words: list[Word], path: str | PathLike[str], duration: float | None = None
+) -> Path:
+    """Writes ``words`` atomically: a ``.TextGrid`` path a TextGrid (its ``words`` tier), else TSV.
+
+    Args:
+        words: The words, in time order.
+        path: The file; its suffix picks the format.
+        duration: The recording's length, for a TextGrid's end (default: the last word's end).
+    """
+    path = Path(path)
+    if path.suffix.lower() == ".textgrid":
+        last = words[-1].end if words else 0.0
+        text = format_textgrid({"words": words}, last if duration is None else duration)
+    else:
+        text = format_transcript(words)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return path
