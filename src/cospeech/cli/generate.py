@@ -16,6 +16,7 @@ from cospeech.cli.base import (
     speaker_note,
 )
 from cospeech.cli.retarget import add_character_options, put_on_character
+from cospeech.cli.transcribe import add_transcribe_options, transcriber_of
 from cospeech.errors import ConfigError, InputFileError, UsageError
 from cospeech.options import SEED, count, output_file, output_folder, real
 
@@ -36,12 +37,15 @@ def add_parser(sub: Subparsers) -> None:
         "-o OUTDIR, or --data ROOT --split tst -o OUTDIR (GENEA 2022 or 2023 layout, speakers "
         "from its metadata, or a plain folder of name.wav files). Models with interlocutor "
         "features (genea2023_dyadic) also take the other party's --interlocutor-wav/-tsv/-bvh "
-        "(files, or folders with the same stems). Files already in OUTDIR are skipped, so a "
-        "rerun finishes an interrupted run.",
+        "(files, or folders with the same stems). Recordings without a transcript get one "
+        "from the audio with --transcribe, kept beside the output (a.tsv beside a.bvh) for a "
+        "rerun with --tsv. Files already in OUTDIR are skipped, so a rerun finishes an "
+        "interrupted run.",
     )
     p.add_argument("--checkpoint", required=True, help="the .ckpt file")
     p.add_argument("--wav", help="speech audio file, or a folder of .wav files")
     p.add_argument("--tsv", help="its transcript (file, or folder of .tsv with the same stems)")
+    add_transcribe_options(p)
     add_speaker_options(p, "zero-based speaker index (default: none); or:")
     p.add_argument("--interlocutor-wav", help="the interlocutor's audio (file or folder)")
     p.add_argument("--interlocutor-tsv", help="the interlocutor's transcript (file or folder)")
@@ -105,6 +109,8 @@ def run(args: argparse.Namespace) -> int:
     from cospeech.motion.files import motion_suffix, prepare_output, write_motion
 
     local_path(args.checkpoint, "--checkpoint")  # a URL is refused before anything is read
+    if args.transcribe is not None and args.tsv is not None:
+        raise UsageError("--tsv and --transcribe: give the transcript or have it made, not both")
     on = device(args)
     for option in ("speaker", "interlocutor_speaker"):  # metadata ids (from 1) to indices
         given = getattr(args, f"{option}_id")
@@ -136,6 +142,8 @@ def run(args: argparse.Namespace) -> int:
     )
     prepare_output(generator.codec.representation, suffix, args.smplx_model)  # before generating
     put_on_character(args, generator.codec, args.quiet)
+    if args.transcribe is not None:
+        items = _transcribed(args, items, generator.codec.pipeline.reads_transcript, folder)
     who = speaker_note(args)
     if folder:
         written = generator.generate_to_folder(items, out, not args.quiet, suffix)
@@ -151,6 +159,34 @@ def run(args: argparse.Namespace) -> int:
         motion.to_bvh(out)  # its offsets known: prepare_output saw to them
     print(f"wrote {out}: {motion.n_frames} frames ({motion.duration:.2f} s); {who}")
     return 0
+
+
+def _transcribed(
+    args: argparse.Namespace, items: list[GenerationInput], reads: bool, folder: bool
+) -> list[GenerationInput]:
+    """``--transcribe``: the inputs without a transcript given one, written beside the output."""
+    from cospeech.transcribe import transcribe_inputs
+
+    if not reads:
+        print(
+            "cospeech: warning: this model reads no transcript; --transcribe is not needed",
+            file=sys.stderr,
+        )
+        return items
+    out = Path(args.out)
+    if folder:
+        out.mkdir(parents=True, exist_ok=True)
+    transcriber = transcriber_of(args.transcribe, args.transcribe_model)
+    done = transcribe_inputs(
+        items,
+        transcriber,
+        (lambda item: out / f"{item.label}.tsv") if folder else (lambda _: out.with_suffix(".tsv")),
+        reuse=folder,
+        progress=not args.quiet and folder,
+    )
+    if not folder and done[0].tsv is not None and items[0].tsv is None:
+        print(f"transcript: {done[0].tsv} ({transcriber.name})")
+    return done
 
 
 # Where a family's generation option lands on the namespace: apart from the command's own.

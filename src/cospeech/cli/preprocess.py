@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from cospeech.cli.base import Subparsers
+from cospeech.cli.transcribe import add_transcribe_options, transcriber_of
 from cospeech.options import count, output_folder, real
 
 __all__ = ["add_parser", "run"]
@@ -55,6 +56,7 @@ def add_parser(sub: Subparsers) -> None:
     p.add_argument(
         "--max-mismatch", type=real(0, 1e6), default=1.0, help="audio/motion length tolerance, s"
     )
+    add_transcribe_options(p)
     p.add_argument("--strict", action="store_true", help="exit 1 if any clip had a problem")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -83,6 +85,9 @@ def run(args: argparse.Namespace) -> int:
         max_mismatch=args.max_mismatch,
         progress=not args.quiet,
         smplx_model=args.smplx_model,
+        transcribe=None
+        if args.transcribe is None
+        else transcriber_of(args.transcribe, args.transcribe_model),
     )
     print(summary)
     if not summary.usable:

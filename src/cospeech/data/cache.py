@@ -15,6 +15,7 @@ cannot be processed are listed in the summary instead of stopping the run.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import os
@@ -27,7 +28,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,6 +52,9 @@ from cospeech.features.text import NoTranscriptWarning
 from cospeech.motion import REPRESENTATIONS, MotionRepresentation
 from cospeech.parts import part_spec
 from cospeech.registry import registered_only
+
+if TYPE_CHECKING:
+    from cospeech.transcribe import Transcriber
 
 __all__ = [
     "CACHE_VERSION",
@@ -81,6 +85,7 @@ class PreprocessSummary:
         problems: A line for each problem of the dataset (missing files, unreadable metadata).
         no_transcript: One line on the clips without a transcript, when the features read
             transcripts (None when all have one, or the features read none).
+        transcribed: One line on the clips given a transcript from their audio, or None.
         failed: A line for each clip that could not be processed.
         fps: The model's frame rate, which the cached motion is at.
         resampled: Source frame rate -> clips whose motion was resampled from it to ``fps``.
@@ -99,6 +104,7 @@ class PreprocessSummary:
     audio_resampled: dict[int, int] = field(default_factory=dict)
     rebuilt: str | None = None
     no_transcript: str | None = None
+    transcribed: str | None = None
 
     @property
     def usable(self) -> int:
@@ -124,6 +130,8 @@ class PreprocessSummary:
             lines += [f"  {f}" for f in self.failed]
         if self.no_transcript:
             lines.append(self.no_transcript)
+        if self.transcribed:
+            lines.append(self.transcribed)
         if self.problems:
             lines.append(f"{len(self.problems)} problem(s) in the dataset:")
             lines += [f"  {p}" for p in self.problems]
@@ -365,6 +373,7 @@ def _process(
             arrays["channel_count"] = np.array(clip.motion.n_frames)
         arrays["speaker"] = np.array(entry.speaker)
         arrays["spec_hash"] = np.array(_WORKER["hash"])
+        arrays["transcript"] = np.array("" if entry.tsv is None else str(entry.tsv))
         _save_npz(out, arrays)
         return label, None, clip.source_fps, None if audio_rate == sample_rate else audio_rate
     except CospeechError as exc:
@@ -425,12 +434,52 @@ def read_cached_clip(path: Path) -> dict[str, NDArray[Any]]:
     return arrays
 
 
-def _cached_hash(path: Path) -> str | None:
+def _cached_hash(path: Path, key: str = "spec_hash") -> str | None:
     try:
         with np.load(path, allow_pickle=False) as data:
-            return str(data["spec_hash"])
+            return str(data[key])
     except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
         return None
+
+
+def _cached_transcript(path: Path) -> str | None:
+    """The transcript file a cached clip's features were made from ("" for none)."""
+    return _cached_hash(path, "transcript")
+
+
+#: The cache's folder of transcripts made by ``preprocess(transcribe=...)``.
+TRANSCRIPTS = "transcripts"
+
+
+def _kept_transcript(entry: ClipEntry, cache: Path) -> ClipEntry:
+    """The entry with the transcript an earlier run made for it, when it has none of its own."""
+    made = cache / TRANSCRIPTS / entry.split / f"{entry.name}.tsv"
+    return dataclasses.replace(entry, tsv=made) if entry.tsv is None and made.is_file() else entry
+
+
+def _transcribed(
+    entries: list[ClipEntry], cache: Path, backend: str | Transcriber, progress: bool
+) -> list[ClipEntry]:
+    """Entries without a transcript given one made from their audio (kept in the cache)."""
+    from cospeech.inference import GenerationInput
+    from cospeech.transcribe import load_transcriber, transcribe_inputs
+
+    todo = [k for k, e in enumerate(entries) if e.tsv is None]
+    items = [
+        GenerationInput(entries[k].wav, name=f"{entries[k].split}/{entries[k].name}") for k in todo
+    ]
+    done = transcribe_inputs(
+        items,
+        load_transcriber(backend),
+        lambda item: cache / TRANSCRIPTS / f"{item.label}.tsv",
+        reuse=True,
+        progress=progress,
+        make_folders=True,
+    )
+    out = list(entries)
+    for k, item in zip(todo, done, strict=True):
+        out[k] = dataclasses.replace(entries[k], tsv=Path(item.tsv))  # type: ignore[arg-type]
+    return out
 
 
 def preprocess(
@@ -444,6 +493,7 @@ def preprocess(
     max_mismatch: float = 1.0,
     progress: bool = True,
     smplx_model: str | PathLike[str] | None = None,
+    transcribe: str | Transcriber | None = None,
 ) -> PreprocessSummary:
     """Builds (or completes) the cache of a GENEA 2022- or 2023-layout dataset (``open_dataset``).
 
@@ -461,6 +511,10 @@ def preprocess(
         progress: Show a progress bar.
         smplx_model: The SMPL-X model file of an SMPL-X dataset (BEAT2), for its skeleton's
             offsets; without it they are unknown (rotations need none).
+        transcribe: For clips without a transcript, when the features read one: a backend
+            (:mod:`cospeech.transcribe`) whose transcripts are written to
+            ``<cache>/transcripts/<split>/<name>.tsv``, kept, and used (later runs use those
+            already there without being asked).
     """
     from tqdm import tqdm
 
@@ -496,13 +550,13 @@ def preprocess(
             "<split>_metadata.csv, GENEA 2023's <split>/main-agent/wav/*.wav, or a plain "
             "folder of name.wav + name.bvh)"
         )
-    if _WORKER["pipeline"].reads_transcript:
-        untimed = [f"{e.split}/{e.name}" for e in entries if e.tsv is None]
-        if untimed:
-            summary.no_transcript = (
-                f"{len(untimed)} of {len(entries)} clip(s) have no transcript (the first: "
-                f"{untimed[0]}): their word features are zero and silence comes from the audio"
-            )
+    entries = [_kept_transcript(e, cache) for e in entries]  # made by an earlier run
+    untimed = [f"{e.split}/{e.name}" for e in entries if e.tsv is None]
+    if _WORKER["pipeline"].reads_transcript and transcribe is None and untimed:
+        summary.no_transcript = (
+            f"{len(untimed)} of {len(entries)} clip(s) have no transcript (the first: "
+            f"{untimed[0]}): their word features are zero and silence comes from the audio"
+        )
 
     # The representation is fitted on the skeleton of the first clip whose motion reads.
     rep_state = None
@@ -521,12 +575,25 @@ def preprocess(
     cache.mkdir(parents=True, exist_ok=True)
     for stale in cache.rglob(TEMPORARY_GLOB):  # left by a killed run
         stale.unlink(missing_ok=True)
+    if transcribe is not None and _WORKER["pipeline"].reads_transcript and untimed:
+        entries = _transcribed(entries, cache, transcribe, progress)
+        summary.transcribed = (
+            f"{len(untimed)} clip(s) without a transcript transcribed into {cache / TRANSCRIPTS}"
+        )
+    made = {  # clips whose features may have been cached before their transcript was made
+        f"{e.split}/{e.name}"
+        for e in entries
+        if e.tsv is not None and cache / TRANSCRIPTS in Path(e.tsv).parents
+    }
 
     todo = []
     outdated = 0
     for entry in entries:
         out = cache / entry.split / f"{entry.name}.npz"
-        if out.is_file() and _cached_hash(out) == spec_hash:
+        fresh = out.is_file() and _cached_hash(out) == spec_hash
+        if fresh and f"{entry.split}/{entry.name}" in made:  # cached before its transcript?
+            fresh = _cached_transcript(out) == str(entry.tsv)
+        if fresh:
             summary.up_to_date += 1
         else:
             todo.append((entry, out))

@@ -131,7 +131,9 @@ def transcribe_file(
     from cospeech.data.transcript import write_transcript
 
     transcriber = load_transcriber(backend, **options)
-    audio, _ = load_audio(wav, transcriber.sample_rate)
+    with warnings.catch_warnings():  # the recogniser's rate is no feature rate: say nothing
+        warnings.filterwarnings("ignore", message=r"audio resampled from \d+ Hz")
+        audio, _ = load_audio(wav, transcriber.sample_rate)
     result = transcribe_audio(audio, transcriber, text)
     if out is not None:
         write_transcript(result.words, out, result.duration)
@@ -163,6 +165,7 @@ def transcribe_inputs(
     where: Callable[[GenerationInput], Path],
     reuse: bool = False,
     progress: bool = False,
+    make_folders: bool = False,
 ) -> list[GenerationInput]:
     """The inputs, those without a transcript given one transcribed from their audio.
 
@@ -175,6 +178,7 @@ def transcribe_inputs(
         where: The transcript file of an input.
         reuse: Keep a transcript already at ``where(item)`` (a rerun of a folder).
         progress: Show a progress bar.
+        make_folders: Create the folder of each transcript.
     """
     from tqdm import tqdm
 
@@ -182,6 +186,8 @@ def transcribe_inputs(
     out = list(items)
     for k in tqdm(todo, desc="transcribe", unit="clip", disable=not progress or not todo):
         path = where(items[k])
+        if make_folders:
+            path.parent.mkdir(parents=True, exist_ok=True)
         if not (reuse and path.is_file()):
             result = transcribe_file(items[k].wav, path, transcriber)
             _warn(result, items[k].wav)
