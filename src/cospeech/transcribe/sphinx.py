@@ -33,8 +33,13 @@ PIECE_SECONDS = 20.0
 # Per frame, how much worse (natural log) the acoustic score of a word and its two neighbours
 # on each side may be than a free phone loop's over the same frames before the word is taken
 # not to be in the audio. On 174 recordings with their own text (TIMIT and others, the docs'
-# measurements), 0.6% of words trail by more; with another recording's text, 89%.
+# measurements), 0.6% of words trail by more; with another recording's text, 89%. Synthetic
+# speech (espeak-ng) trails by 2-7 with its own text: it sounds like no recording the model
+# learnt from, so the check is for recorded speech (``misfit=None`` turns it off).
 MISFIT_PER_FRAME = 3.5
+# The share of a text's words a recogniser biased to them must hear, in order, when no single
+# path through the whole text fits the audio, for the text to be taken as this recording's.
+MIN_HEARD = 0.4
 MISFIT_SPAN = 2
 
 _ALTERNATIVE = re.compile(r"\(\d+\)$")
@@ -80,6 +85,9 @@ class PocketSphinx(Transcriber):
         dictionary: A pronunciation dictionary (CMUdict format); None for the wheel's.
         language_model: A language model (ARPA or binary) for transcription; None for the
             wheel's US English trigram model.
+        misfit: Alignment: words whose sound trails a free phone loop's by more than this a
+            frame (natural log, over the word and two neighbours each side) are left out as not
+            in the audio; None places every word the search places (synthetic speech).
     """
 
     def __init__(
@@ -87,10 +95,12 @@ class PocketSphinx(Transcriber):
         model: str | None = None,
         dictionary: str | None = None,
         language_model: str | None = None,
+        misfit: float | None = MISFIT_PER_FRAME,
     ) -> None:
         self.model = model
         self.dictionary = dictionary
         self.language_model = language_model
+        self.misfit = misfit
         self._decoders: dict[str, Any] = {}
 
     # -- the decoders, built on first use -------------------------------------------------------
@@ -262,7 +272,10 @@ class PocketSphinx(Transcriber):
 
         heard = self._recognised(audio, ArpaBoLM(text=" ".join(entries), add_start=True))
         found: list[tuple[float, float, float] | None] = [None] * len(entries)
-        for i, j in _matched([w for w, *_ in heard], entries):
+        anchors = _matched([w for w, *_ in heard], entries)
+        if len(anchors) < MIN_HEARD * len(entries):  # heard words of the text, not the text
+            return found
+        for i, j in anchors:
             found[j] = heard[i][1:]
         # The runs between anchors, each aligned on its own span of audio.
         j = 0
@@ -353,9 +366,11 @@ class PocketSphinx(Transcriber):
     ) -> list[int]:
         """Entries whose acoustic score trails a free phone loop's: other sounds were there.
 
-        By more than :data:`MISFIT_PER_FRAME` a frame, over the word and :data:`MISFIT_SPAN`
-        neighbours on each side.
+        By more than :attr:`misfit` a frame, over the word and :data:`MISFIT_SPAN` neighbours
+        on each side; none when the check is off.
         """
+        if self.misfit is None:
+            return []
         decoder = self._decoder("phones")
         decoder.start_utt()
         decoder.process_raw(_pcm(audio), full_utt=True)
@@ -377,7 +392,7 @@ class PocketSphinx(Transcriber):
         bad = []
         for j in range(len(segments)):
             near = slice(max(0, j - MISFIT_SPAN), j + MISFIT_SPAN + 1)
-            if deficit[near].sum() / length[near].sum() > MISFIT_PER_FRAME:
+            if deficit[near].sum() / length[near].sum() > self.misfit:
                 bad.append(j)
         return bad
 
