@@ -44,6 +44,7 @@ def _registries() -> dict[str, object]:
     from cospeech.models.flow import SOLVERS
     from cospeech.models.tacotron2.attention import ATTENTIONS
     from cospeech.motion.representations import REPRESENTATIONS
+    from cospeech.transcribe import TRANSCRIBERS
 
     return {
         "attention": ATTENTIONS,
@@ -52,6 +53,7 @@ def _registries() -> dict[str, object]:
         "network": NETWORKS,
         "representation": REPRESENTATIONS,
         "solver": SOLVERS,
+        "transcriber": TRANSCRIBERS,
     }
 
 

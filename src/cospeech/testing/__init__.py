@@ -26,6 +26,7 @@ from cospeech.testing.features import check_extractor
 from cospeech.testing.losses import check_loss_term
 from cospeech.testing.networks import check_network
 from cospeech.testing.representations import check_representation
+from cospeech.testing.transcribers import check_transcriber
 
 __all__ = [
     "ContractError",
@@ -35,6 +36,7 @@ __all__ = [
     "check_network",
     "check_part",
     "check_representation",
+    "check_transcriber",
     "example",
 ]
 
@@ -51,6 +53,7 @@ def check_part(part: Any) -> None:
     from cospeech.models import GestureNetwork
     from cospeech.models.tacotron2.attention import Attention
     from cospeech.motion import MotionRepresentation
+    from cospeech.transcribe import Transcriber
 
     cls = part if isinstance(part, type) else type(part)
     checks: list[tuple[type, Any]] = [
@@ -59,6 +62,7 @@ def check_part(part: Any) -> None:
         (LossTerm, check_loss_term),
         (FeatureExtractor, check_extractor),
         (MotionRepresentation, check_representation),
+        (Transcriber, check_transcriber),
     ]
     for base, check in checks:
         if issubclass(cls, base):
@@ -66,5 +70,5 @@ def check_part(part: Any) -> None:
             return
     raise TypeError(
         f"{cls.__name__}: not a part the kit checks (a network, attention, loss term, feature "
-        "extractor or motion representation)"
+        "extractor, motion representation or transcriber)"
     )

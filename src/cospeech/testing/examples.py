@@ -26,6 +26,7 @@ _REGISTRY_NAMES = {
     "feature extractor": "FEATURES",
     "motion representation": "REPRESENTATIONS",
     "network": "NETWORKS",
+    "transcriber": "TRANSCRIBERS",
 }
 
 

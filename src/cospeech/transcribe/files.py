@@ -41,6 +41,8 @@ __all__ = [
 DEFAULT_BACKEND = "pocketsphinx"
 #: The loudest 30 ms of a recording quieter than this RMS (-50 dBFS) is silence.
 SILENCE_RMS = 10 ** (-50 / 20)
+#: A "word" heard longer than this, seconds, is no word: a held tone or noise (music).
+LONGEST_WORD = 2.0
 #: Recognised words whose mean confidence is below this: not speech the model knows. With
 #: PocketSphinx (the docs' measurements), real English sentences average 0.58 (7% of 3-second
 #: ones fall below), music and German or French speech 0.22-0.31.
@@ -97,6 +99,16 @@ def transcribe_audio(
     if text is not None:
         return transcriber.align(audio, text)
     result = transcriber.transcribe(audio)
+    long = [k for k, w in enumerate(result.words) if w.end - w.start > LONGEST_WORD]
+    if long:
+        result.notes.append(
+            f"{len(long)} stretch(es) of sound over {LONGEST_WORD:g} s heard as one word were "
+            "left out: not speech (music, a held tone, noise?)"
+        )
+        keep = [k for k in range(len(result.words)) if k not in set(long)]
+        result.words = [result.words[k] for k in keep]
+        if result.confidence is not None:
+            result.confidence = [result.confidence[k] for k in keep]
     if result.confidence and float(np.mean(result.confidence)) < LOW_CONFIDENCE:
         result.notes.append(
             f"the words were recognised with low confidence (mean {np.mean(result.confidence):.2f}"

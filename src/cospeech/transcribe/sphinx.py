@@ -124,7 +124,10 @@ class PocketSphinx(Transcriber):
         return files
 
     def _decoder(self, kind: str) -> Any:
-        """``"lm"``: transcription; ``"align"``: alignment; ``"phones"``: a free phone loop."""
+        """``"lm"``: transcription; ``"align"``: alignment; ``"phones"``: a free phone loop.
+
+        Built on first use, reset on every use.
+        """
         if kind not in self._decoders:
             from pocketsphinx import Decoder
 
@@ -137,7 +140,11 @@ class PocketSphinx(Transcriber):
             else:
                 decoder = Decoder(dict=files["dict"], lm=None, **common)
             self._decoders[kind] = decoder
-        return self._decoders[kind]
+        decoder = self._decoders[kind]
+        # Its cepstral mean adapts as it hears audio; reset, a recording's words do not depend
+        # on the recordings heard before it.
+        decoder.reinit_feat()
+        return decoder
 
     # -- transcription ---------------------------------------------------------------------------
     def transcribe(self, audio: NDArray[np.float32]) -> Transcription:
