@@ -30,6 +30,7 @@ nav:
   - Model: model.md
   - Model families: families.md
   - Your own character: character.md
+  - Word timings from speech: transcribe.md
   - Live speech and game engines: avatars.md
   - Development: development.md
   - API reference: api.md

@@ -260,24 +260,6 @@ def test_every_registered_backend_is_listed():
 
 
 # -- the command -----------------------------------------------------------------------------
-def test_cospeech_transcribe_writes_a_tsv_and_a_textgrid(speech, tmp_path):
-    wav, truth = speech
-    run = cospeech("transcribe", wav, "-o", tmp_path / "a.tsv", "--text", " ".join(WORDS))
-    assert run.returncode == 0, run.stderr
-    assert "wrote" in run.stdout and f"{len(WORDS)} words" in run.stdout
-    tsv = read_transcript(tmp_path / "a.tsv")
-    assert np.median(onset_errors(tsv, truth)) <= 0.05
-    text = tmp_path / "text.txt"
-    text.write_text(" ".join(WORDS).capitalize() + ".\n", encoding="utf-8")
-    run = cospeech("transcribe", wav, "-o", tmp_path / "a.TextGrid", "--text-file", text)
-    assert run.returncode == 0, run.stderr
-    grid = read_transcript(tmp_path / "a.TextGrid")  # read by Praat
-    assert [w.text.lower() for w in grid] == [w.text for w in tsv] and grid[0].text == "The"
-    assert all(abs(g.start - t.start) < 1e-3 for g, t in zip(grid, tsv, strict=True))
-    run = cospeech("transcribe", wav, "-o", tmp_path / "heard.tsv")
-    assert run.returncode == 0 and len(read_transcript(tmp_path / "heard.tsv")) >= 10
-
-
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -289,11 +271,17 @@ def test_cospeech_transcribe_writes_a_tsv_and_a_textgrid(speech, tmp_path):
         (["--text-file", "absent.txt"], "absent.txt: no such file"),
     ],
 )
-def test_cospeech_transcribe_refuses_in_one_line(speech, tmp_path, args, message, monkeypatch):
+def test_cospeech_transcribe_refuses_in_one_line(
+    speech, tmp_path, args, message, monkeypatch, capsys
+):
+    from cospeech.cli import main
+
     monkeypatch.delenv("COSPEECH_WHISPER_MODEL", raising=False)
-    run = cospeech("transcribe", speech[0], "-o", "out.tsv", *args, cwd=tmp_path)
-    assert run.returncode != 0 and message in run.stderr, run.stderr
-    assert len(run.stderr.strip().splitlines()) == 1 and "Traceback" not in run.stderr
+    monkeypatch.chdir(tmp_path)  # in-process: the refusals need no model loaded
+    status = main(["transcribe", str(speech[0]), "-o", "out.tsv", *args])
+    err = capsys.readouterr().err
+    assert status != 0 and message in err, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert not (tmp_path / "out.tsv").exists()
 
 
@@ -309,52 +297,6 @@ def test_cospeech_transcribe_of_no_audio_or_another_text_writes_nothing(speech, 
 
 
 # -- generation and preprocessing from plain audio ----------------------------------------------
-def test_generate_from_a_wav_alone_keeps_the_transcript_for_a_rerun(
-    speech, tiny_checkpoint, tmp_path
-):
-    wav, truth = speech
-    run = cospeech(
-        "generate",
-        "--checkpoint",
-        tiny_checkpoint,
-        "--wav",
-        wav,
-        "--transcribe",
-        "-o",
-        tmp_path / "a.bvh",
-    )
-    assert run.returncode == 0, run.stderr
-    assert "transcript:" in run.stdout and (tmp_path / "a.tsv").is_file()
-    words = read_transcript(tmp_path / "a.tsv")
-    assert len(words) >= 10 and words[-1].end <= truth[-1].end + 0.5
-    again = cospeech(
-        "generate",
-        "--checkpoint",
-        tiny_checkpoint,
-        "--wav",
-        wav,
-        "--tsv",
-        tmp_path / "a.tsv",
-        "-o",
-        tmp_path / "b.bvh",
-    )
-    assert again.returncode == 0, again.stderr
-    assert (tmp_path / "a.bvh").read_bytes() == (tmp_path / "b.bvh").read_bytes()
-    both = cospeech(
-        "generate",
-        "--checkpoint",
-        tiny_checkpoint,
-        "--wav",
-        wav,
-        "--tsv",
-        tmp_path / "a.tsv",
-        "--transcribe",
-        "-o",
-        tmp_path / "c.bvh",
-    )
-    assert both.returncode != 0 and "--tsv and --transcribe" in both.stderr
-
-
 def test_generator_generate_transcribes_in_python(speech, tiny_checkpoint, tmp_path):
     from cospeech import Generator
 

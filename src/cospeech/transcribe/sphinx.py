@@ -102,6 +102,7 @@ class PocketSphinx(Transcriber):
         self.language_model = language_model
         self.misfit = misfit
         self._decoders: dict[str, Any] = {}
+        self._guessed: set[str] = set()  # words added to the dictionary with a guess
 
     # -- the decoders, built on first use -------------------------------------------------------
     def _files(self) -> dict[str, str]:
@@ -194,12 +195,15 @@ class PocketSphinx(Transcriber):
             pieces = number_words(token) or [token.lower()]
             known: list[str] = []
             for piece in pieces:
-                if decoder.lookup_word(piece) is None:
+                if piece in self._guessed:
+                    guessed.append(token)
+                elif decoder.lookup_word(piece) is None:
                     phones = guess_pronunciation(piece, decoder.lookup_word)
                     if phones is None:
                         known = []
                         break
-                    decoder.add_word(piece, phones, True)
+                    decoder.add_word(piece, phones, True)  # kept for later texts
+                    self._guessed.add(piece)
                     guessed.append(token)
                 known.append(piece)
             if not known:
