@@ -150,30 +150,40 @@ class PocketSphinx(Transcriber):
     # -- transcription ---------------------------------------------------------------------------
     def transcribe(self, audio: NDArray[np.float32]) -> Transcription:
         """The words recognised, piece by piece (pieces cut at pauses, at most 20 s each)."""
-        decoder = self._decoder("lm")
-        words: list[Word] = []
-        confidence: list[float] = []
-        cuts = quiet_cuts(audio, self.sample_rate)
+        heard = self._heard(self._decoder("lm"), audio)
+        words = [Word(start, end, word) for word, start, end, _, _ in heard]
+        confidence = [probability for *_, probability, _ in heard]
+        return Transcription(words, len(audio) / self.sample_rate, self.name, confidence=confidence)
+
+    @staticmethod
+    def _heard(
+        decoder: Any, audio: NDArray[np.float32]
+    ) -> list[tuple[str, float, float, float, float]]:
+        """``(word, start, end, posterior, log acoustic score)`` of each word the search hears.
+
+        The audio is decoded in pieces cut at pauses (:func:`quiet_cuts`).
+        """
+        heard = []
+        cuts = quiet_cuts(audio, PocketSphinx.sample_rate)
         for start, end in itertools.pairwise(cuts):
-            offset = start / self.sample_rate
+            offset = start / PocketSphinx.sample_rate
             decoder.start_utt()
             decoder.process_raw(_pcm(audio[start:end]), full_utt=True)
             decoder.end_utt()
             if decoder.hyp() is None:
                 continue
-            for seg in decoder.seg():
-                if _is_filler(seg.word):
-                    continue
-                words.append(
-                    Word(
-                        offset + seg.start_frame / FRAME_RATE,
-                        offset + (seg.end_frame + 1) / FRAME_RATE,
-                        _ALTERNATIVE.sub("", seg.word),
-                    )
+            heard += [
+                (
+                    _ALTERNATIVE.sub("", seg.word),
+                    offset + seg.start_frame / FRAME_RATE,
+                    offset + (seg.end_frame + 1) / FRAME_RATE,
+                    float(seg.prob),
+                    _log(seg.ascore),
                 )
-                confidence.append(float(seg.prob))
-        duration = len(audio) / self.sample_rate
-        return Transcription(words, duration, self.name, confidence=confidence)
+                for seg in decoder.seg()
+                if not _is_filler(seg.word)
+            ]
+        return heard
 
     # -- alignment -------------------------------------------------------------------------------
     def align(self, audio: NDArray[np.float32], text: str) -> Transcription:
@@ -327,26 +337,10 @@ class PocketSphinx(Transcriber):
             decoder.add_lm_file("text", str(path))
         previous = decoder.current_search()
         decoder.activate_search("text")
-        heard = []
         try:
-            cuts = quiet_cuts(audio, self.sample_rate)
-            for start, end in itertools.pairwise(cuts):
-                offset = start / self.sample_rate
-                decoder.start_utt()
-                decoder.process_raw(_pcm(audio[start:end]), full_utt=True)
-                decoder.end_utt()
-                if decoder.hyp() is None:
-                    continue
-                for seg in decoder.seg():
-                    if not _is_filler(seg.word):
-                        heard.append(
-                            (
-                                _ALTERNATIVE.sub("", seg.word),
-                                offset + seg.start_frame / FRAME_RATE,
-                                offset + (seg.end_frame + 1) / FRAME_RATE,
-                                _log(seg.ascore),
-                            )
-                        )
+            heard = [
+                (w, start, end, score) for w, start, end, _, score in self._heard(decoder, audio)
+            ]
         finally:
             decoder.activate_search(previous)
             decoder.remove_search("text")
