@@ -175,6 +175,14 @@ def test_music_is_not_taken_for_speech(tmp_path, sphinx, kind):
     ), (result.words, result.notes)
 
 
+def test_a_file_is_not_emptied_when_nothing_of_the_text_is_placed(speech, sphinx, tmp_path):
+    kept = tmp_path / "kept.tsv"
+    kept.write_text("0\t1\tmine\n")
+    other = "I would like to order a large pizza with extra cheese and mushrooms please"
+    result = transcribe_file(speech[0], kept, backend=sphinx, text=other)
+    assert result.words == [] and kept.read_text() == "0\t1\tmine\n"
+
+
 def test_an_empty_text_is_refused(speech, sphinx):
     with pytest.raises(ConfigError, match="no words"):
         transcribe_file(speech[0], backend=sphinx, text=" , ")
@@ -269,6 +277,8 @@ def test_every_registered_backend_is_listed():
         (["--language", "de"], "--language: pocketsphinx's model is US English"),
         (["--format", "textgrid"], "--format textgrid and -o out.tsv"),
         (["--text-file", "absent.txt"], "absent.txt: no such file"),
+        (["--model", "."], "pocketsphinx cannot load its model from ."),
+        (["--backend", "faster_whisper", "--no-fit-check"], "--no-fit-check: for pocketsphinx"),
     ],
 )
 def test_cospeech_transcribe_refuses_in_one_line(

@@ -177,15 +177,21 @@ def _transcribed(
     if folder:
         out.mkdir(parents=True, exist_ok=True)
     transcriber = transcriber_of(args.transcribe, args.transcribe_model)
+
+    def where(item: GenerationInput) -> Path:
+        return out / f"{item.label}.tsv" if folder else out.with_suffix(".tsv")
+
+    todo = [item for item in items if item.tsv is None]
+    kept = sum(where(item).is_file() for item in todo)  # an earlier run's, perhaps corrected
     done = transcribe_inputs(
-        items,
-        transcriber,
-        (lambda item: out / f"{item.label}.tsv") if folder else (lambda _: out.with_suffix(".tsv")),
-        reuse=folder,
-        progress=not args.quiet and folder,
+        items, transcriber, where, reuse=True, progress=not args.quiet and folder
     )
-    if not folder and done[0].tsv is not None and items[0].tsv is None:
-        print(f"transcript: {done[0].tsv} ({transcriber.name})")
+    if todo:
+        place = args.out if folder else where(todo[0])
+        what = f"{len(todo) - kept} made ({transcriber.name})"
+        if kept:
+            what += f", {kept} already there and used (remove to transcribe again)"
+        print(f"transcripts in {place}: {what}")
     return done
 
 

@@ -37,12 +37,16 @@ def add_transcribe_options(parser: argparse.ArgumentParser) -> None:
 
 
 def transcriber_of(
-    backend: str, model: str | None = None, language: str | None = None
+    backend: str, model: str | None = None, language: str | None = None, no_fit: bool = False
 ) -> Transcriber:
-    """The backend a command line names, with its model folder and language."""
-    from cospeech.transcribe import load_transcriber
+    """The backend a command line names, with its model folder, language and fit check."""
+    from cospeech.transcribe import PocketSphinx, load_transcriber
 
     options: dict[str, Any] = {"model": model}
+    if no_fit:
+        if backend != "pocketsphinx":
+            raise UsageError("--no-fit-check: for pocketsphinx's alignment only")
+        return PocketSphinx(model, misfit=None)
     if language is not None:
         if backend == "pocketsphinx":
             raise UsageError("--language: pocketsphinx's model is US English; it takes none")
@@ -94,6 +98,12 @@ def add_parser(sub: Subparsers) -> None:
     text = p.add_mutually_exclusive_group()
     text.add_argument("--text", help="what is said: align these words instead of transcribing")
     text.add_argument("--text-file", metavar="FILE", help="the same, from a UTF-8 text file")
+    p.add_argument(
+        "--no-fit-check",
+        action="store_true",
+        help="pocketsphinx alignment: keep words whose sound fits the audio poorly (they are "
+        "left out by default; conversational or synthetic speech trips the check more often)",
+    )
     p.add_argument("--quiet", action="store_true", help="no list of the words not placed")
     p.set_defaults(func=run)
 
@@ -126,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     if text is not None and not text_tokens(text):
         where = "--text" if args.text_file is None else f"--text-file {args.text_file}"
         raise UsageError(f"{where}: no words to align (it is empty or only punctuation)")
-    transcriber = transcriber_of(args.backend, args.model, args.language)
+    transcriber = transcriber_of(args.backend, args.model, args.language, args.no_fit_check)
     result = transcribe_file(args.wav, None, transcriber, text)
     report(result, args.wav, args.quiet)
     if text is not None and not result.words:

@@ -52,7 +52,8 @@ class Transcription:
 
     def summary(self) -> str:
         """One line: how many words, over how long, and how many could not be placed."""
-        line = f"{len(self.words)} words over {self.duration:.2f} s ({self.backend})"
+        count = f"{len(self.words)} word{'' if len(self.words) == 1 else 's'}"
+        line = f"{count} over {self.duration:.2f} s ({self.backend})"
         if self.unaligned:
             line += f"; {len(self.unaligned)} of the text's words not placed"
         return line

@@ -128,6 +128,9 @@ def transcribe_file(
 ) -> Transcription:
     """Word timings of a recording, written to ``out`` (a TSV, or a ``.TextGrid``) if given.
 
+    With a ``text`` of which nothing could be placed, nothing is written (a file already at
+    ``out`` stays as it was): the notes say why.
+
     Args:
         wav: The recording (any rate; stereo mixed down).
         out: The transcript to write, atomically; None to write nothing.
@@ -147,7 +150,7 @@ def transcribe_file(
         warnings.filterwarnings("ignore", message=r"audio resampled from \d+ Hz")
         audio, _ = load_audio(wav, transcriber.sample_rate)
     result = transcribe_audio(audio, transcriber, text)
-    if out is not None:
+    if out is not None and (text is None or result.words):
         write_transcript(result.words, out, result.duration)
     return result
 

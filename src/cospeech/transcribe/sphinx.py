@@ -134,12 +134,19 @@ class PocketSphinx(Transcriber):
 
             files = self._files()
             common = {"hmm": files["hmm"], "samprate": self.sample_rate, "loglevel": "FATAL"}
-            if kind == "lm":
-                decoder = Decoder(dict=files["dict"], lm=files["lm"], **common)
-            elif kind == "phones":
-                decoder = Decoder(allphone=files["phones"], lm=None, **common)
-            else:
-                decoder = Decoder(dict=files["dict"], lm=None, **common)
+            try:
+                if kind == "lm":
+                    decoder = Decoder(dict=files["dict"], lm=files["lm"], **common)
+                elif kind == "phones":
+                    decoder = Decoder(allphone=files["phones"], lm=None, **common)
+                else:
+                    decoder = Decoder(dict=files["dict"], lm=None, **common)
+            except (RuntimeError, ValueError) as exc:  # PocketSphinx says only "Failed to ..."
+                raise ConfigError(
+                    f"pocketsphinx cannot load its model from {files['hmm']} (dictionary "
+                    f"{files['dict']}): {exc}; expected an acoustic model folder (mdef, means, "
+                    "variances, ...) such as the wheel's en-us"
+                ) from None
             self._decoders[kind] = decoder
         decoder = self._decoders[kind]
         # Its cepstral mean adapts as it hears audio; reset, a recording's words do not depend

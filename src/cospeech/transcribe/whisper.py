@@ -36,9 +36,10 @@ def model_folder(model: str | None) -> Path:
     given = model or os.environ.get(MODEL_VARIABLE)
     if not given:
         raise ConfigError(
-            "the faster_whisper backend needs a model folder on disk: --model DIR (or "
-            f"${MODEL_VARIABLE}), a CTranslate2 Whisper model such as Systran's "
-            "faster-whisper-small; nothing is downloaded"
+            "the faster_whisper backend needs a model folder on disk: --model DIR "
+            f"(generate, preprocess: --transcribe-model DIR; or ${MODEL_VARIABLE}), a "
+            "CTranslate2 Whisper model such as Systran's faster-whisper-small; nothing is "
+            "downloaded"
         )
     path = Path(given).expanduser()
     if not path.is_dir():
