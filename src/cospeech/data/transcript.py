@@ -186,18 +186,18 @@ def format_textgrid(tiers: dict[str, list[Word]], duration: float) -> str:
         if t < end:
             intervals.append((t, end, ""))
         body = "".join(
-            f"        intervals [{j}]:\n            xmin = {s:.6f}\n            xmax = {e:.6f}\n"
+            f"        intervals [{j}]:\n            xmin = {s}\n            xmax = {e}\n"
             f'            text = "{_quoted(text)}"\n'
             for j, (s, e, text) in enumerate(intervals, 1)
         )
         parts.append(
             f'    item [{k}]:\n        class = "IntervalTier"\n        name = "{name}"\n'
-            f"        xmin = 0\n        xmax = {end:.6f}\n"
+            f"        xmin = 0\n        xmax = {end}\n"
             f"        intervals: size = {len(intervals)}\n{body}"
         )
     return (
         'File type = "ooTextFile"\nObject class = "TextGrid"\n\nxmin = 0\n'
-        f"xmax = {end:.6f}\ntiers? <exists>\nsize = {len(tiers)}\nitem []:\n{''.join(parts)}"
+        f"xmax = {end}\ntiers? <exists>\nsize = {len(tiers)}\nitem []:\n{''.join(parts)}"
     )
 
 
