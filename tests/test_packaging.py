@@ -67,7 +67,7 @@ def test_project_urls_are_the_docs_site_and_the_repository():
 
 def test_every_extra_is_listed_with_what_it_adds():
     extras = set(META.get_all("Provides-Extra"))
-    assert extras == {"dev", "docs", "onnx", "render", "wandb"}
+    assert extras == {"dev", "docs", "onnx", "render", "sphinx", "wandb", "whisper"}
     rows = dict(re.findall(r"^\| `([\w-]+)` \| ([^|]+) \|", README, re.MULTILINE))
     assert set(rows) == extras
     requires = META.get_all("Requires-Dist")
